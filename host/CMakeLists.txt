@@ -14,6 +14,9 @@ add_library(vmfer_host STATIC
   trainer.cpp
   her.cpp
   check.cpp
+  report.cpp
+  sweep.cpp
+  render.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp")
 target_include_directories(vmfer_host PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(vmfer_host PUBLIC vmfer::abi tomlplusplus::tomlplusplus

@@ -1,6 +1,10 @@
 // vmfer: the host program.
 //
 //   vmfer train [CONFIG.toml] [--set table.key=value ...] [--out DIR]
+//   vmfer train --resume RUN_DIR
+//   vmfer report RUN_DIR ... [--out DIR]
+//   vmfer sweep SWEEP.toml [--jobs N] [--out DIR] [--dry-run]
+//   vmfer render RUN_DIR [--episodes N] [--out FILE]
 //   vmfer plugins [--path P ...]
 //   vmfer describe ID [--path P ...]
 //   vmfer check LIBRARY|FOLDER ... [--timeout S]
@@ -22,6 +26,9 @@
 #include "errors.hpp"
 #include "loader.hpp"
 #include "params.hpp"
+#include "render.hpp"
+#include "report.hpp"
+#include "sweep.hpp"
 #include "text.hpp"
 #include "trainer.hpp"
 
@@ -159,6 +166,38 @@ int main(int argc, char **argv) {
   check_cmd->add_option("--timeout", check_timeout,
                         "seconds per library before it counts as hung");
 
+  ReportOptions report_opt;
+  auto *report_cmd = app.add_subcommand(
+      "report", "tables and learning curves from run folders");
+  report_cmd
+      ->add_option("runs", report_opt.inputs,
+                   "run folders, or folders that hold run folders")
+      ->required();
+  report_cmd->add_option("--out", report_opt.out,
+                         "folder for report.md, report.csv and the figures");
+  report_cmd->add_option("--last", report_opt.last,
+                         "evaluations averaged for a run's final performance")
+      ->capture_default_str();
+
+  SweepOptions sweep_opt;
+  auto *sweep_cmd = app.add_subcommand(
+      "sweep", "run a grid of configurations (worker processes or MPI ranks)");
+  sweep_cmd->add_option("file", sweep_opt.file, "sweep file (TOML)")
+      ->required();
+  sweep_cmd->add_option("--jobs", sweep_opt.jobs,
+                        "worker processes (default: the number of cores)");
+  sweep_cmd->add_option("--out", sweep_opt.out, "sweep folder");
+  sweep_cmd->add_flag("--dry-run", sweep_opt.dry_run,
+                      "print the runs and exit");
+
+  RenderOptions render_opt;
+  auto *render_cmd = app.add_subcommand(
+      "render", "record a trained policy on a MuJoCo task as a video");
+  render_cmd->add_option("run", render_opt.run_dir, "run folder")->required();
+  render_cmd->add_option("--episodes", render_opt.episodes, "episodes")
+      ->capture_default_str();
+  render_cmd->add_option("--out", render_opt.out, "output file");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError &e) {
@@ -174,6 +213,9 @@ int main(int argc, char **argv) {
                        sets, out);
     if (*plugins_cmd) return cmd_plugins(paths);
     if (*describe_cmd) return cmd_describe(describe_id, paths);
+    if (*report_cmd) return report_command(report_opt);
+    if (*sweep_cmd) return sweep_command(sweep_opt);
+    if (*render_cmd) return render_command(render_opt);
     if (*check_cmd)
       return check_libraries(expand_libraries(check_libs), check_timeout);
   } catch (const ConfigError &e) {

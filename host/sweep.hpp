@@ -1,0 +1,18 @@
+// `vmfer sweep`: a grid of runs on this machine's cores, or under mpirun.
+#pragma once
+
+#include <string>
+
+namespace vmfer::host {
+
+struct SweepOptions {
+  std::string file;      ///< the sweep TOML
+  std::string out;       ///< the sweep folder (default from the file)
+  unsigned jobs = 0;     ///< worker processes; 0 = the number of cores
+  bool dry_run = false;  ///< print the runs only
+};
+
+/// Runs the sweep. Returns the exit code.
+int sweep_command(const SweepOptions &options);
+
+}  // namespace vmfer::host
