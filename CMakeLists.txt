@@ -41,6 +41,20 @@ find_package(Threads REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# MPI (Open MPI): `vmfer sweep` under mpirun/srun shares a sweep's runs among
+# the ranks. Without it, sweeps run on one machine. Only the C API is used.
+set(VMFER_HAVE_MPI OFF)
+if(VMFER_WITH_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON CACHE BOOL "Leave out the MPI C++ bindings")
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(VMFER_HAVE_MPI ON)
+  else()
+    message(STATUS "MPI not found: vmfer sweep runs on one machine only "
+                   "(libopenmpi-dev adds mpirun/srun support)")
+  endif()
+endif()
+
 # abi/: the C headers, nothing else.
 add_library(vmfer_abi INTERFACE)
 add_library(vmfer::abi ALIAS vmfer_abi)

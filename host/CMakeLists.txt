@@ -16,6 +16,8 @@ add_library(vmfer_host STATIC
   check.cpp
   report.cpp
   sweep.cpp
+  sweep_file.cpp
+  sweep_exec.cpp
   render.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp")
 target_include_directories(vmfer_host PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -24,6 +26,15 @@ target_link_libraries(vmfer_host PUBLIC vmfer::abi tomlplusplus::tomlplusplus
 target_compile_definitions(vmfer_host PUBLIC
   VMFER_PLUGIN_SUBDIR="${VMFER_PLUGIN_SUBDIR}"
   VMFER_VERSION="${PROJECT_VERSION}")
+
+# `vmfer sweep` under mpirun/srun (VMFER_HAVE_MPI, top-level CMakeLists.txt).
+# Linking MPI initialises nothing: only a sweep started by a launcher calls
+# MPI_Init.
+if(VMFER_HAVE_MPI)
+  target_sources(vmfer_host PRIVATE sweep_mpi.cpp)
+  target_link_libraries(vmfer_host PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(vmfer_host PRIVATE VMFER_HAVE_MPI=1)
+endif()
 
 add_executable(vmfer main.cpp)
 target_link_libraries(vmfer PRIVATE vmfer_host CLI11::CLI11)
