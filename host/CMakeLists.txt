@@ -11,6 +11,14 @@ add_library(vmfer_host STATIC
   config.cpp
   instances.cpp
   replay.cpp
+  seeds.cpp
+  checkpoint.cpp
+  run_files.cpp
+  run.cpp
+  collect.cpp
+  learn.cpp
+  evaluate.cpp
+  record.cpp
   trainer.cpp
   her.cpp
   check.cpp
@@ -19,8 +27,9 @@ add_library(vmfer_host STATIC
   render.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp")
 target_include_directories(vmfer_host PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+find_package(ZLIB REQUIRED)  # crc32 of checkpoints
 target_link_libraries(vmfer_host PUBLIC vmfer::abi tomlplusplus::tomlplusplus
-                      ${CMAKE_DL_LIBS} Threads::Threads)
+                      ZLIB::ZLIB ${CMAKE_DL_LIBS} Threads::Threads)
 target_compile_definitions(vmfer_host PUBLIC
   VMFER_PLUGIN_SUBDIR="${VMFER_PLUGIN_SUBDIR}"
   VMFER_VERSION="${PROJECT_VERSION}")

@@ -94,6 +94,9 @@ const std::vector<vmfer_param_desc_t> &run_schema() {
                 "episodes per evaluation (deterministic policy); 0 = none"),
       int_param("log_every", 1000, 1, 0,
                 "environment steps between rows of train.csv"),
+      int_param("checkpoint_every", 25000, 0, 0,
+                "environment steps between checkpoints; 0 = only at the end "
+                "and when interrupted"),
       int_param("threads", 1, 1, 256,
                 "compute threads an algorithm may use (its BLAS threads)"),
       string_param("out", "",

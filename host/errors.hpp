@@ -18,4 +18,10 @@ struct RunError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A plugin instance cannot save its state (save() returned
+/// VMFER_ERROR_UNSUPPORTED): its run cannot be checkpointed.
+struct SaveUnsupported : RunError {
+  using RunError::RunError;
+};
+
 }  // namespace vmfer::host

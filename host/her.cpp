@@ -2,6 +2,9 @@
 
 #include <algorithm>
 
+#include "checkpoint.hpp"
+#include "errors.hpp"
+
 namespace vmfer::host {
 
 namespace {
@@ -68,6 +71,40 @@ uint32_t Hindsight::relabel(BatchBuffers &b, uint32_t n, EnvHandle &env) {
   env.compute_reward(m, ach_.data(), goal_.data(), reward_.data());
   for (uint32_t j = 0; j < m; ++j) b.reward[picked_[j]] = reward_[j];
   return m;
+}
+
+void Hindsight::save(CheckpointWriter &out) const {
+  StateOut s;
+  s.put(capacity_);
+  s.put(goal_dim_);
+  s.put(rng_);
+  s.put_vector(achieved_next_);
+  s.put_vector(episode_);
+  std::vector<std::pair<uint64_t, uint64_t>> last(last_slot_.begin(),
+                                                  last_slot_.end());
+  std::sort(last.begin(), last.end());
+  s.put_vector(last);
+  out.section("hindsight", s.bytes());
+}
+
+void Hindsight::load(const CheckpointReader &in) {
+  const std::vector<uint8_t> bytes = in.read("hindsight");
+  StateIn s(bytes, "hindsight");
+  if (s.get<uint64_t>() != capacity_ || s.get<uint32_t>() != goal_dim_)
+    throw ConfigError(in.path() +
+                      ": the checkpoint's hindsight index has another shape");
+  rng_ = s.get<uint64_t>();
+  auto achieved = s.get_vector<float>();
+  auto episode = s.get_vector<uint64_t>();
+  const auto last = s.get_vector<std::pair<uint64_t, uint64_t>>();
+  s.finish();
+  if (achieved.size() != achieved_next_.size() ||
+      episode.size() != episode_.size())
+    throw ConfigError(in.path() + ": the hindsight section is damaged");
+  achieved_next_ = std::move(achieved);
+  episode_ = std::move(episode);
+  last_slot_.clear();
+  for (const auto &[e, slot] : last) last_slot_[e] = slot;
 }
 
 }  // namespace vmfer::host

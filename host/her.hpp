@@ -19,6 +19,9 @@
 
 namespace vmfer::host {
 
+class CheckpointWriter;
+class CheckpointReader;
+
 class Hindsight {
  public:
   /// k relabelled goals per real one (relabel probability 1 - 1/(1 + k)).
@@ -32,6 +35,10 @@ class Hindsight {
   /// Relabels the first n transitions of a gathered batch in place.
   /// Returns how many were relabelled.
   uint32_t relabel(BatchBuffers &batch, uint32_t n, EnvHandle &env);
+
+  /// The episode index and the generator (section "hindsight").
+  void save(CheckpointWriter &out) const;
+  void load(const CheckpointReader &in);
 
  private:
   double uniform();

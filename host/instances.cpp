@@ -1,10 +1,12 @@
 #include "instances.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <string_view>
 
 #include "errors.hpp"
+#include "streams.hpp"
 
 namespace vmfer::host {
 
@@ -37,6 +39,15 @@ std::vector<std::pair<std::string, double>> Metrics::flush() {
   return out;
 }
 
+void Metrics::restore(const std::vector<Accumulator> &slots, uint64_t dropped) {
+  for (const auto &a : slots) {
+    const std::size_t i = slot(a.name);
+    slots_[i].sum = a.sum;
+    slots_[i].count = a.count;
+  }
+  dropped_ = dropped;
+}
+
 void Services::report(const char *name, std::size_t n, double value) {
   for (const auto &[known, slot] : known_)
     if (known.size() == n && std::memcmp(known.data(), name, n) == 0)
@@ -52,7 +63,21 @@ Log::~Log() {
 
 void Log::open(const std::string &path) {
   file_ = std::fopen(path.c_str(), "a");
-  if (!file_) throw RunError(path + ": cannot open the log for writing");
+  if (!file_)
+    throw RunError(
+        path + ": cannot open the log for writing: " + std::strerror(errno));
+  for (const auto &line : pending_) std::fprintf(file_, "%s\n", line.c_str());
+  pending_.clear();
+  std::fflush(file_);
+}
+
+void Log::to_file(const std::string &line) {
+  if (!file_) {
+    pending_.push_back(line);
+    return;
+  }
+  std::fprintf(file_, "%s\n", line.c_str());
+  std::fflush(file_);
 }
 
 void Log::write(int32_t level, const std::string &part,
@@ -61,10 +86,7 @@ void Log::write(int32_t level, const std::string &part,
   const char *lv = (level >= 0 && level <= 3) ? names[level] : "info";
   const std::string line =
       (part.empty() ? std::string() : "[" + part + "] ") + lv + ": " + msg;
-  if (file_) {
-    std::fprintf(file_, "%s\n", line.c_str());
-    std::fflush(file_);
-  }
+  to_file(line);
   if (level >= min_stderr_level) {
     if (before_stderr) before_stderr();
     std::fprintf(stderr, "%s\n", line.c_str());
@@ -72,10 +94,8 @@ void Log::write(int32_t level, const std::string &part,
 }
 
 void Log::write_file(int32_t level, const std::string &msg) {
-  if (!file_) return;
-  std::fprintf(file_, "%s: %s\n", level >= VMFER_LOG_ERROR ? "error" : "info",
-               msg.c_str());
-  std::fflush(file_);
+  to_file(std::string(level >= VMFER_LOG_ERROR ? "error" : "info") + ": " +
+          msg);
 }
 
 namespace {
@@ -168,6 +188,30 @@ void create_or_throw(const Identity &who, Create &&create) {
     throw ConfigError(who.name() + " could not be created (" +
                       status_name(status) +
                       "): " + (error[0] ? error : "(no message)"));
+}
+
+/// save() of any instance kind into memory.
+template <class T>
+std::vector<uint8_t> save_state(const Identity &who, const T *t) {
+  MemoryOStream out;
+  const int32_t st = t->save(t, out.c());
+  if (st == VMFER_ERROR_UNSUPPORTED)
+    throw SaveUnsupported(who.name() + " cannot save its state (" +
+                          bounded(t->last_error(t)) + ")");
+  if (st != VMFER_OK) fail(who, "save", st, t->last_error(t));
+  return out.bytes();
+}
+
+template <class T>
+void load_state(const Identity &who, const T *t,
+                const std::vector<uint8_t> &state) {
+  MemoryIStream in(state);
+  const int32_t st = t->load(t, in.c());
+  if (st != VMFER_OK)
+    throw ConfigError(who.name() +
+                      " refused the state saved in the "
+                      "checkpoint (" +
+                      status_name(st) + "): " + bounded(t->last_error(t)));
 }
 
 bool all_finite(const float *v, uint32_t n) {
@@ -282,6 +326,9 @@ void EnvHandle::is_success(uint32_t n, const float *achieved,
                    ")");
 }
 
+std::vector<uint8_t> EnvHandle::save() const { return save_state(who_, e_); }
+void EnvHandle::load(const std::vector<uint8_t> &b) { load_state(who_, e_, b); }
+
 // --- algorithm --------------------------------------------------------------
 
 AlgorithmHandle::AlgorithmHandle(const Plugin &p, const ResolvedParams &params,
@@ -359,6 +406,13 @@ void AlgorithmHandle::update_actor_with_gradients(const vmfer_batch_t &b,
         "update_actor (with gradients)");
 }
 
+std::vector<uint8_t> AlgorithmHandle::save() const {
+  return save_state(who_, a_);
+}
+void AlgorithmHandle::load(const std::vector<uint8_t> &b) {
+  load_state(who_, a_, b);
+}
+
 // --- sampler ----------------------------------------------------------------
 
 SamplerHandle::SamplerHandle(const Plugin &p, const ResolvedParams &params,
@@ -423,6 +477,13 @@ void SamplerHandle::sample(uint32_t n, double progress, uint64_t *slot,
 
 void SamplerHandle::update(const vmfer_feedback_t &feedback) {
   check(s_->update(s_, &feedback), "update");
+}
+
+std::vector<uint8_t> SamplerHandle::save() const {
+  return save_state(who_, s_);
+}
+void SamplerHandle::load(const std::vector<uint8_t> &b) {
+  load_state(who_, s_, b);
 }
 
 }  // namespace vmfer::host

@@ -33,21 +33,29 @@ class Metrics {
   std::vector<std::pair<std::string, double>> flush();
   uint64_t dropped_non_finite() const { return dropped_; }
 
- private:
-  struct Acc {
+  /// One metric's running sum since the last flush (checkpoint state).
+  struct Accumulator {
     std::string name;
     double sum = 0;
     uint64_t count = 0;
   };
-  std::vector<Acc> slots_;
+  const std::vector<Accumulator> &accumulators() const { return slots_; }
+  /// Restores accumulators and the dropped count (of a checkpoint).
+  void restore(const std::vector<Accumulator> &slots, uint64_t dropped);
+
+ private:
+  std::vector<Accumulator> slots_;
   std::unordered_map<std::string, std::size_t> index_;
   uint64_t dropped_ = 0;
 };
 
-/// The run's log: stderr and, once opened, log.txt in the run folder.
+/// The run's log: stderr and log.txt in the run folder. Lines written before
+/// open() are kept and written to the file when it opens, so log.txt holds
+/// what plugins said while they were created, before the folder existed.
 class Log {
  public:
   ~Log();
+  /// Opens (appends to) the log file and writes the lines kept so far.
   void open(const std::string &path);
   void write(int32_t level, const std::string &part, const std::string &msg);
   /// Writes to log.txt only (when open).
@@ -57,7 +65,9 @@ class Log {
   int32_t min_stderr_level = VMFER_LOG_INFO;
 
  private:
+  void to_file(const std::string &line);
   std::FILE *file_ = nullptr;
+  std::vector<std::string> pending_;
 };
 
 /// The vmfer_host_t of one part.
@@ -108,6 +118,9 @@ class EnvHandle {
                       float *reward);
   void is_success(uint32_t n, const float *achieved, const float *desired,
                   float *success);
+  /// The instance's state blob (save), and restoring one (load).
+  std::vector<uint8_t> save() const;
+  void load(const std::vector<uint8_t> &state);
 
  private:
   void check(int32_t status, const char *call) const;
@@ -139,6 +152,8 @@ class AlgorithmHandle {
                          uint32_t *driver);
   void update_actor_with_gradients(const vmfer_batch_t &batch, float *grads,
                                    uint32_t *driver);
+  std::vector<uint8_t> save() const;
+  void load(const std::vector<uint8_t> &state);
 
  private:
   void check(int32_t status, const char *call) const;
@@ -167,6 +182,8 @@ class SamplerHandle {
   void insert(uint32_t n, const uint64_t *slot, const uint64_t *generation);
   void sample(uint32_t n, double progress, uint64_t *slot, float *weight);
   void update(const vmfer_feedback_t &feedback);
+  std::vector<uint8_t> save() const;
+  void load(const std::vector<uint8_t> &state);
 
  private:
   void check(int32_t status, const char *call) const;

@@ -42,7 +42,25 @@ void print_refusals(const PluginSet &plugins) {
 }
 
 int cmd_train(const std::optional<std::string> &config_path,
-              const std::vector<std::string> &sets, const std::string &out) {
+              const std::vector<std::string> &sets, const std::string &out,
+              const std::string &resume_dir) {
+  if (!resume_dir.empty()) {
+    if (!out.empty())
+      throw ConfigError(
+          "--out and --resume: a resumed run stays in its folder");
+    // The run's own config.toml, unless another file is given (it must
+    // resolve to the same configuration).
+    const std::string path =
+        config_path
+            ? *config_path
+            : (std::filesystem::path(resume_dir) / "config.toml").string();
+    const Document doc = load_document(path, sets);
+    PluginSet plugins;
+    plugins.discover(plugin_paths(doc));
+    print_refusals(plugins);
+    check_resumable(resume_dir, plugins);
+    return resume(resolve(doc, plugins), resume_dir);
+  }
   const Document doc = load_document(config_path, sets);
   PluginSet plugins;
   plugins.discover(plugin_paths(doc));
@@ -145,6 +163,9 @@ int main(int argc, char **argv) {
                         "override: table.key=value (repeatable)");
   train_cmd->add_option("--out", out,
                         "run folder (must not exist or be empty)");
+  std::string resume_dir;
+  train_cmd->add_option("--resume", resume_dir,
+                        "continue the run in this folder from its checkpoint");
 
   auto *plugins_cmd = app.add_subcommand("plugins", "list the plugins found");
   plugins_cmd->add_option("--path", paths,
@@ -175,8 +196,9 @@ int main(int argc, char **argv) {
       ->required();
   report_cmd->add_option("--out", report_opt.out,
                          "folder for report.md, report.csv and the figures");
-  report_cmd->add_option("--last", report_opt.last,
-                         "evaluations averaged for a run's final performance")
+  report_cmd
+      ->add_option("--last", report_opt.last,
+                   "evaluations averaged for a run's final performance")
       ->capture_default_str();
 
   SweepOptions sweep_opt;
@@ -210,7 +232,7 @@ int main(int argc, char **argv) {
       return cmd_train(config_path.empty()
                            ? std::nullopt
                            : std::optional<std::string>(config_path),
-                       sets, out);
+                       sets, out, resume_dir);
     if (*plugins_cmd) return cmd_plugins(paths);
     if (*describe_cmd) return cmd_describe(describe_id, paths);
     if (*report_cmd) return report_command(report_opt);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string>
 
+#include "checkpoint.hpp"
 #include "errors.hpp"
 
 namespace vmfer::host {
@@ -83,6 +84,64 @@ void Replay::gather(uint32_t n, const uint64_t *slots, const float *weights,
     out.slot[i] = s;
     out.generation[i] = generation_[s];
   }
+}
+
+namespace {
+struct ReplayHead {
+  uint64_t capacity, next, size;
+  uint32_t obs_dim, action_dim;
+};
+}  // namespace
+
+void Replay::save(CheckpointWriter &out) const {
+  const ReplayHead h{capacity_, next_, size_, obs_dim_, action_dim_};
+  const uint64_t n = size_;
+  const uint64_t bytes = sizeof h +
+                         n * (2 * obs_dim_ + action_dim_ + 2) * sizeof(float) +
+                         n * sizeof(uint64_t);
+  out.begin("replay", bytes);
+  out.write(&h, sizeof h);
+  out.write(obs_.data(), n * obs_dim_ * sizeof(float));
+  out.write(action_.data(), n * action_dim_ * sizeof(float));
+  out.write(reward_.data(), n * sizeof(float));
+  out.write(next_obs_.data(), n * obs_dim_ * sizeof(float));
+  out.write(terminated_.data(), n * sizeof(float));
+  out.write(generation_.data(), n * sizeof(uint64_t));
+  out.end();
+}
+
+void Replay::load(const CheckpointReader &in) {
+  ReplayHead h{};
+  if (in.size("replay") < sizeof h)
+    throw ConfigError(in.path() + ": the replay section is damaged");
+  in.read_into("replay", 0, &h, sizeof h);
+  if (h.capacity != capacity_ || h.obs_dim != obs_dim_ ||
+      h.action_dim != action_dim_ || h.size > capacity_ ||
+      h.next >= std::max<uint64_t>(capacity_, 1))
+    throw ConfigError(in.path() + ": the checkpoint's replay (capacity " +
+                      std::to_string(h.capacity) + ", observation " +
+                      std::to_string(h.obs_dim) + ", action " +
+                      std::to_string(h.action_dim) +
+                      ") does not match this run's");
+  const uint64_t n = h.size;
+  const uint64_t bytes = sizeof h +
+                         n * (2 * obs_dim_ + action_dim_ + 2) * sizeof(float) +
+                         n * sizeof(uint64_t);
+  if (in.size("replay") != bytes)
+    throw ConfigError(in.path() + ": the replay section has the wrong size");
+  uint64_t at = sizeof h;
+  const auto part = [&](void *dst, uint64_t size) {
+    in.read_into("replay", at, dst, size);
+    at += size;
+  };
+  part(obs_.data(), n * obs_dim_ * sizeof(float));
+  part(action_.data(), n * action_dim_ * sizeof(float));
+  part(reward_.data(), n * sizeof(float));
+  part(next_obs_.data(), n * obs_dim_ * sizeof(float));
+  part(terminated_.data(), n * sizeof(float));
+  part(generation_.data(), n * sizeof(uint64_t));
+  next_ = h.next;
+  size_ = h.size;
 }
 
 }  // namespace vmfer::host

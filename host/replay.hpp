@@ -13,6 +13,9 @@
 
 namespace vmfer::host {
 
+class CheckpointWriter;
+class CheckpointReader;
+
 /// Preallocated buffers for one minibatch and its vmfer_batch_t view.
 struct BatchBuffers {
   BatchBuffers(uint32_t max_size, uint32_t obs_dim, uint32_t action_dim);
@@ -41,6 +44,12 @@ class Replay {
   uint64_t generation(uint64_t slot) const { return generation_[slot]; }
   uint32_t obs_dim() const { return obs_dim_; }
   uint32_t action_dim() const { return action_dim_; }
+
+  /// Writes the section "replay": the filled slots only, so a checkpoint
+  /// is never larger than the transitions it holds.
+  void save(CheckpointWriter &out) const;
+  /// Restores it; throws ConfigError for a replay of another shape.
+  void load(const CheckpointReader &in);
 
  private:
   uint64_t capacity_;

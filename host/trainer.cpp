@@ -2,22 +2,20 @@
 
 #include <unistd.h>
 
-#include <algorithm>
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 
 #include "errors.hpp"
-#include "her.hpp"
-#include "instances.hpp"
-#include "replay.hpp"
+#include "run_files.hpp"
+#include "stages.hpp"
 
 namespace fs = std::filesystem;
 
@@ -25,628 +23,351 @@ namespace vmfer::host {
 
 namespace {
 
+// --- signals
+// ------------------------------------------------------------------
+
 std::atomic<bool> g_interrupted{false};
-extern "C" void on_signal(int) { g_interrupted = true; }
 
-/// splitmix64: derives independent seeds from the run seed.
-uint64_t mix(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
+extern "C" void on_signal(int) {
+  if (g_interrupted.exchange(true)) {
+    static const char msg[] =
+        "\nvmfer: second interrupt: exiting at once, without a checkpoint\n";
+    const ssize_t ignored = ::write(STDERR_FILENO, msg, sizeof msg - 1);
+    (void)ignored;
+    _exit(130);
+  }
 }
-uint64_t derive(uint64_t seed, uint64_t stream, uint64_t index = 0) {
-  return mix(mix(mix(seed) ^ stream) ^ index);
-}
-enum Stream : uint64_t {
-  kTrainEpisode = 1,
-  kEvalEpisode = 2,
-  kAlgorithm = 3,
-  kCriticSampler = 4,
-  kActorSampler = 5,
-  kWarmup = 6,
-  kHindsight = 7,
-};
 
-/// The host's own generator (warm-up actions): xorshift-style, from mix().
-class HostRng {
+/// Installs the handlers for the life of a training, restores them after.
+class SignalScope {
  public:
-  explicit HostRng(uint64_t seed) : state_(seed) {}
-  double uniform() { return double(mix(state_++) >> 11) * 0x1.0p-53; }
-
- private:
-  uint64_t state_;
-};
-
-/// CPU time of the whole process (all threads), in seconds.
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
-
-std::string fmt(const char *f, double x) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, x);
-  return buf;
-}
-
-std::string duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const long s = long(seconds + 0.5);
-  char buf[32];
-  if (s >= 3600)
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60,
-                  s % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
-  return buf;
-}
-
-/// train.csv: rows kept in memory; the file is rewritten (atomically) when a
-/// new column appears, appended to otherwise.
-class TrainCsv {
- public:
-  explicit TrainCsv(std::string path) : path_(std::move(path)) {}
-  void add(const std::vector<std::pair<std::string, double>> &row) {
-    bool grew = false;
-    for (const auto &[k, v] : row)
-      if (std::find(columns_.begin(), columns_.end(), k) == columns_.end()) {
-        columns_.push_back(k);
-        grew = true;
-      }
-    rows_.push_back(row);
-    if (grew || rows_.size() == 1)
-      rewrite();
-    else
-      append(row);
+  SignalScope() {
+    g_interrupted = false;
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalScope() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
   }
 
  private:
-  std::string line(
-      const std::vector<std::pair<std::string, double>> &row) const {
-    std::string out;
-    for (std::size_t c = 0; c < columns_.size(); ++c) {
-      if (c) out += ',';
-      for (const auto &[k, v] : row)
-        if (k == columns_[c]) {
-          out += fmt("%.10g", v);
-          break;
-        }
-    }
-    return out + "\n";
-  }
-  void rewrite() {
-    const std::string tmp = path_ + ".tmp";
-    {
-      std::ofstream f(tmp, std::ios::trunc);
-      for (std::size_t c = 0; c < columns_.size(); ++c)
-        f << (c ? "," : "") << columns_[c];
-      f << "\n";
-      for (const auto &r : rows_) f << line(r);
-      if (!f) throw RunError(tmp + ": cannot write");
-    }
-    fs::rename(tmp, path_);
-  }
-  void append(const std::vector<std::pair<std::string, double>> &row) {
-    std::ofstream f(path_, std::ios::app);
-    f << line(row);
-    if (!f) throw RunError(path_ + ": cannot write");
-  }
-  std::string path_;
-  std::vector<std::string> columns_;
-  std::vector<std::vector<std::pair<std::string, double>>> rows_;
+  struct sigaction old_int_ {
+  }, old_term_{};
 };
+
+// --- configuration comparison ---------------------------------------------
+
+/// Keys that may differ between a run and its resumption.
+bool ignored_on_resume(const std::string &key) {
+  return key == "run.out" || key == "run.progress" || key == "plugin_paths";
+}
+
+void flatten(const toml::table &t, const std::string &prefix,
+             std::map<std::string, std::string> &out) {
+  for (const auto &[k, v] : t) {
+    const std::string key = prefix.empty()
+                                ? std::string(k.str())
+                                : prefix + "." + std::string(k.str());
+    if (const toml::table *sub = v.as_table()) {
+      flatten(*sub, key, out);
+      continue;
+    }
+    std::ostringstream s;
+    v.visit([&](const auto &x) { s << x; });
+    out[key] = s.str();
+  }
+}
+
+/// "run.steps: 10000 in the checkpoint, 20000 now; ..." or "".
+std::string config_differences(const toml::table &was, const toml::table &now) {
+  std::map<std::string, std::string> a, b;
+  flatten(was, "", a);
+  flatten(now, "", b);
+  std::string diff;
+  const auto add = [&](const std::string &key, const std::string &x,
+                       const std::string &y) {
+    if (ignored_on_resume(key)) return;
+    diff += (diff.empty() ? "" : "; ") + key + ": " + x +
+            " in the checkpoint, " + y + " now";
+  };
+  for (const auto &[k, v] : a) {
+    auto it = b.find(k);
+    if (it == b.end())
+      add(k, v, "absent");
+    else if (it->second != v)
+      add(k, v, it->second);
+  }
+  for (const auto &[k, v] : b)
+    if (!a.count(k)) add(k, "absent", v);
+  return diff;
+}
+
+std::string manifest_text(const Config &c, uint64_t step) {
+  toml::table m;
+  m.insert("format", int64_t(kCheckpointFormat));
+  m.insert("vmfer", std::string(VMFER_VERSION));
+  m.insert("step", int64_t(step));
+  m.insert("steps", c.run.integer("steps"));
+  toml::table plugins;
+  for (const Part *part :
+       {&c.env, &c.algorithm, &c.critic_sampler, &c.actor_sampler}) {
+    const Part &p = *part;
+    if (!p.plugin) continue;
+    toml::table e;
+    e.insert("id", p.plugin_id);
+    e.insert("version", std::string(p.plugin->desc->version));
+    e.insert("library", p.plugin->library->path);
+    plugins.insert(p.section, std::move(e));
+  }
+  m.insert("plugins", std::move(plugins));
+  std::ostringstream s;
+  s << m;
+  return s.str();
+}
+
+toml::table parse_section(const CheckpointReader &ck, const std::string &name) {
+  const std::vector<uint8_t> bytes = ck.read(name);
+  try {
+    return toml::parse(std::string_view(
+        reinterpret_cast<const char *>(bytes.data()), bytes.size()));
+  } catch (const toml::parse_error &e) {
+    throw ConfigError(ck.path() + ": the checkpoint's " + name +
+                      " is unreadable: " + std::string(e.description()));
+  }
+}
+
+std::string checkpoint_path(const std::string &dir) {
+  return (fs::path(dir) / kCheckpointFile).string();
+}
+
+// --- the trainer ----------------------------------------------------------
 
 class Trainer {
  public:
-  Trainer(const Config &c, const std::string &dir);
-  int run();
+  Trainer(const Config &c, std::string dir) : run_(c), dir_(std::move(dir)) {}
+
+  /// A new run: makes the folder, then trains.
+  int start();
+  /// A resumed run: restores the checkpoint, then trains.
+  int resume(const CheckpointReader &ck);
+  /// Records a failure in log.txt and status.toml.
+  void fail(const std::string &what);
 
  private:
-  void gradient_step();
-  void actor_update(const vmfer_batch_t &critic_batch);
-  void feedback_gradients(SamplerHandle &s, const BatchBuffers &b, uint32_t n);
-  void evaluate(uint64_t step);
-  void log_row(uint64_t step);
-  void progress(uint64_t step, bool force);
+  void make_stages();
+  int loop(uint64_t first);
+  /// Writes a checkpoint, unless a plugin cannot save its state (then the
+  /// run goes on without checkpoints, with a warning).
+  void checkpoint(uint64_t done);
+  void write_checkpoint(uint64_t done);
+  void status(const std::string &state, uint64_t step,
+              const std::string &message = "");
 
- public:
-  /// Records a failure in log.txt (the caller reports it on stderr).
-  void record_failure(const std::string &what) {
-    log_.write_file(VMFER_LOG_ERROR, what);
-  }
-
- private:
-  void clear_line();
-  void observe_goal(const float *obs, EnvHandle &env, float *alg_obs);
-  void check_step(const float *obs, double reward, uint64_t step) const;
-  double elapsed() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_)
-        .count();
-  }
-  double progress_fraction(uint64_t step) const {
-    return std::min(1.0, double(step) / double(steps_));
-  }
-
-  const Config &cfg_;
+  Run run_;
   std::string dir_;
-  uint64_t seed_, steps_, warmup_, batch_, eval_every_, eval_episodes_,
-      log_every_;
-  uint32_t updates_per_step_ = 1;
-  Metrics metrics_;
-  Log log_;
-  Services env_svc_, eval_svc_, alg_svc_, critic_svc_, actor_svc_;
-  std::unique_ptr<EnvHandle> env_, eval_env_;
-  std::unique_ptr<AlgorithmHandle> alg_;
-  std::unique_ptr<SamplerHandle> critic_, actor_;
-  std::unique_ptr<Replay> replay_;
-  std::unique_ptr<BatchBuffers> critic_b_, actor_b_;
-  std::unique_ptr<Hindsight> her_;
-  std::size_t relabelled_slot_ = 0;  // metric "replay/relabelled_fraction"
-  std::vector<float> td_, grads_;
-  std::vector<uint32_t> driver_;
-  uint32_t obs_dim_ = 0, alg_obs_dim_ = 0, act_dim_ = 0, goal_dim_ = 0;
-  std::vector<float> achieved_, desired_;
-
-  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
-  std::chrono::steady_clock::time_point last_line_ = t0_;
-  bool live_ = false, plain_ = false, line_shown_ = false;
-  uint64_t updates_ = 0, actor_updates_ = 0, episodes_ = 0;
-  uint64_t step_ = 0;  // the environment step being run (0-based)
-  double ep_return_sum_ = 0, ep_success_sum_ = 0;
-  uint64_t ep_count_since_log_ = 0;
-  double last_log_time_ = 0;
-  uint64_t last_log_step_ = 0;
-  double last_eval_ = NAN;
-  uint64_t last_eval_step_ = 0;
-  std::unique_ptr<TrainCsv> train_csv_;
-  std::FILE *eval_csv_ = nullptr;
+  std::unique_ptr<Collector> collect_;
+  std::unique_ptr<Learner> learn_;
+  std::unique_ptr<Evaluator> evaluate_;
+  std::unique_ptr<Recorder> record_;
+  uint64_t step_ = 0;  // steps done
+  bool folder_ready_ = false;
+  bool no_checkpoints_ = false;
 };
 
-Trainer::Trainer(const Config &c, const std::string &dir)
-    : cfg_(c),
-      dir_(dir),
-      seed_(uint64_t(c.run.integer("seed"))),
-      steps_(uint64_t(c.run.integer("steps"))),
-      warmup_(uint64_t(c.run.integer("warmup_steps"))),
-      batch_(uint64_t(c.run.integer("batch_size"))),
-      eval_every_(uint64_t(c.run.integer("eval_every"))),
-      eval_episodes_(uint64_t(c.run.integer("eval_episodes"))),
-      log_every_(uint64_t(c.run.integer("log_every"))),
-      env_svc_("env", metrics_, log_),
-      eval_svc_("eval_env", metrics_, log_),
-      alg_svc_("algorithm", metrics_, log_),
-      critic_svc_("critic_sampler", metrics_, log_),
-      actor_svc_("actor_sampler", metrics_, log_) {
-  const std::string mode = c.run.string("progress");
-  const bool tty = isatty(STDERR_FILENO);
-  live_ = mode == "line" || (mode == "auto" && tty);
-  plain_ = mode == "plain" || (mode == "auto" && !tty);
-  log_.before_stderr = [this] { clear_line(); };
+void Trainer::status(const std::string &state, uint64_t step,
+                     const std::string &message) {
+  write_status(dir_, state, step, run_.settings.steps, message);
 }
 
-void Trainer::clear_line() {
-  if (line_shown_) {
-    std::fprintf(stderr, "\r\033[K");
-    line_shown_ = false;
+void Trainer::fail(const std::string &what) {
+  if (!folder_ready_) return;
+  run_.log.write_file(VMFER_LOG_ERROR, what);
+  try {
+    status("failed", step_, what);
+  } catch (const std::exception &) {
+    // Reporting the original failure matters more.
   }
 }
 
-void Trainer::observe_goal(const float *obs, EnvHandle &env, float *alg_obs) {
-  std::copy_n(obs, obs_dim_, alg_obs);
-  if (!goal_dim_) return;
-  env.goals(achieved_.data(), desired_.data());
-  std::copy_n(desired_.data(), goal_dim_, alg_obs + obs_dim_);
+void Trainer::make_stages() {
+  collect_ = std::make_unique<Collector>(run_);
+  learn_ = std::make_unique<Learner>(run_);
+  evaluate_ = std::make_unique<Evaluator>(run_);
+  record_ = std::make_unique<Recorder>(run_, dir_);
 }
 
-void Trainer::check_step(const float *obs, double reward, uint64_t step) const {
-  for (uint32_t i = 0; i < obs_dim_; ++i)
-    if (!std::isfinite(obs[i]))
-      throw RunError(env_->who().name() +
-                     " returned a non-finite observation[" + std::to_string(i) +
-                     "] = " + std::to_string(obs[i]) + " at step " +
-                     std::to_string(step));
-  if (!std::isfinite(reward))
-    throw RunError(env_->who().name() + " returned a non-finite reward (" +
-                   std::to_string(reward) + ") at step " +
-                   std::to_string(step));
-}
-
-int Trainer::run() {
-  // Run folder: created fresh; an existing non-empty folder is never touched.
+int Trainer::start() {
+  // The folder is made only now that every instance exists; an existing
+  // non-empty folder is never touched.
   std::error_code ec;
   if (fs::exists(dir_, ec) && !fs::is_empty(dir_, ec))
     throw ConfigError("run folder " + dir_ +
                       " already exists and is not empty; choose another "
-                      "--out (or run.out)");
+                      "--out (or run.out), or continue it with "
+                      "`vmfer train --resume " +
+                      dir_ + "`");
   fs::create_directories(dir_, ec);
   if (ec)
     throw RunError(dir_ + ": cannot create the run folder: " + ec.message());
   {
     std::ofstream f(fs::path(dir_) / "config.toml");
-    f << "# Resolved configuration of this run (every default filled in).\n"
-      << "# Source: " << cfg_.source << "\n"
-      << "# Plugins:\n";
-    for (const Part *p : {&cfg_.env, &cfg_.algorithm, &cfg_.critic_sampler,
-                          &cfg_.actor_sampler})
-      if (p->plugin)
-        f << "#   " << p->section << " = " << p->plugin_id << " "
-          << p->plugin->desc->version << " (" << p->plugin->library->path
-          << ")\n";
-    f << "\n"
-      << toml::toml_formatter(cfg_.to_toml(),
-                              toml::toml_formatter::default_flags |
-                                  toml::format_flags::relaxed_float_precision)
-      << "\n";
+    f << config_text(run_.cfg);
     if (!f) throw RunError(dir_ + "/config.toml: cannot write");
   }
-  log_.open((fs::path(dir_) / "log.txt").string());
+  run_.log.open((fs::path(dir_) / "log.txt").string());
+  folder_ready_ = true;
+  status("running", 0);
+  make_stages();
+  collect_->start();
+  const Config &c = run_.cfg;
+  run_.log.write(VMFER_LOG_INFO, "",
+                 "training " + c.algorithm.plugin_id + " on " +
+                     c.env.plugin_id + " for " +
+                     std::to_string(run_.settings.steps) +
+                     " steps (critic sampler " + c.critic_sampler.plugin_id +
+                     ", actor sampler " + c.actor_sampler.plugin_id + ", " +
+                     std::to_string(run_.updates_per_step) +
+                     " updates/step); run folder " + dir_);
+  return loop(0);
+}
 
-  // Instances.
-  env_ =
-      std::make_unique<EnvHandle>(*cfg_.env.plugin, cfg_.env.params, env_svc_);
-  eval_env_ =
-      std::make_unique<EnvHandle>(*cfg_.env.plugin, cfg_.env.params, eval_svc_);
-  const vmfer_env_spec_t &spec = env_->spec();
-  obs_dim_ = spec.obs_dim;
-  act_dim_ = spec.action_dim;
-  goal_dim_ = spec.goal_dim;
-  alg_obs_dim_ = obs_dim_ + goal_dim_;
-  achieved_.resize(goal_dim_);
-  desired_.resize(goal_dim_);
-
-  const uint32_t B = uint32_t(batch_);
-  vmfer_algorithm_setup_t as{};
-  as.obs_dim = alg_obs_dim_;
-  as.action_dim = act_dim_;
-  as.action_low = spec.action_low;
-  as.action_high = spec.action_high;
-  as.max_batch_size = std::max<uint32_t>(B, 1);
-  as.num_threads = uint32_t(cfg_.run.integer("threads"));
-  as.seed = derive(seed_, kAlgorithm);
-  alg_ = std::make_unique<AlgorithmHandle>(*cfg_.algorithm.plugin,
-                                           cfg_.algorithm.params, as, alg_svc_);
-  const uint32_t K = alg_->info().num_critics;
-  const int64_t ups = cfg_.run.integer("updates_per_step");
-  updates_per_step_ =
-      ups > 0 ? uint32_t(ups) : alg_->info().critic_updates_per_step;
-
-  // The replay never needs more slots than the run has steps.
-  const uint64_t capacity =
-      std::min<uint64_t>(uint64_t(cfg_.replay.integer("capacity")), steps_);
-  vmfer_sampler_setup_t ss{};
-  ss.capacity = capacity;
-  ss.max_batch_size = B;
-  ss.num_critics = K;
-  ss.action_dim = act_dim_;
-  ss.seed = derive(seed_, kCriticSampler);
-  critic_ = std::make_unique<SamplerHandle>(*cfg_.critic_sampler.plugin,
-                                            cfg_.critic_sampler.params, ss,
-                                            critic_svc_, "critic_sampler");
-  if (!cfg_.actor_same()) {
-    ss.seed = derive(seed_, kActorSampler);
-    actor_ = std::make_unique<SamplerHandle>(*cfg_.actor_sampler.plugin,
-                                             cfg_.actor_sampler.params, ss,
-                                             actor_svc_, "actor_sampler");
+int Trainer::resume(const CheckpointReader &ck) {
+  const toml::table manifest = parse_section(ck, "manifest");
+  const uint64_t done = uint64_t(manifest["step"].value_or(int64_t(-1)));
+  if (done > run_.settings.steps)
+    throw ConfigError(ck.path() + ": the checkpoint's step is out of range");
+  run_.log.open((fs::path(dir_) / "log.txt").string());
+  folder_ready_ = true;
+  step_ = done;
+  make_stages();
+  // Plugins first (their create() has run), then the host's own state.
+  run_.env->load(ck.read("env"));
+  run_.eval_env->load(ck.read("eval_env"));
+  run_.alg->load(ck.read("algorithm"));
+  run_.critic->load(ck.read("critic_sampler"));
+  if (run_.actor) run_.actor->load(ck.read("actor_sampler"));
+  run_.replay->load(ck);
+  if (run_.her) run_.her->load(ck);
+  const std::vector<uint8_t> host = ck.read("host");
+  StateIn in(host, "host");
+  if (in.get<uint64_t>() != done)
+    throw ConfigError(ck.path() + ": the checkpoint is inconsistent (step)");
+  collect_->load(in);
+  learn_->load(in);
+  record_->load(in);
+  in.finish();
+  record_->set_session_start(done);
+  status("running", done);
+  run_.log.write(VMFER_LOG_INFO, "",
+                 "resumed " + dir_ + " at step " + std::to_string(done) + "/" +
+                     std::to_string(run_.settings.steps));
+  if (done == run_.settings.steps) {
+    run_.log.write(VMFER_LOG_INFO, "", "the run had already finished");
+    status("finished", done);
+    return 0;
   }
-  for (SamplerHandle *s : {critic_.get(), actor_.get()}) {
-    if (s && s->wants(VMFER_FEEDBACK_ACTION_GRADIENTS) && !alg_->gradients())
-      throw ConfigError(s->who().name() +
-                        " needs the per-critic action gradients of the "
-                        "algorithm (extension " VMFER_EXT_ACTION_GRADIENTS
-                        "), which " +
-                        alg_->who().name() + " does not offer");
+  return loop(done);
+}
+
+void Trainer::checkpoint(uint64_t done) {
+  if (no_checkpoints_) return;
+  try {
+    write_checkpoint(done);
+  } catch (const SaveUnsupported &e) {
+    no_checkpoints_ = true;
+    run_.log.write(VMFER_LOG_WARNING, "",
+                   std::string("this run cannot be checkpointed: ") + e.what());
   }
+}
 
-  replay_ = std::make_unique<Replay>(capacity, alg_obs_dim_, act_dim_);
-  if (cfg_.replay.string("her") != "off") {
-    if (!goal_dim_)
-      throw ConfigError("replay.her = \"" + cfg_.replay.string("her") +
-                        "\" needs a goal-conditioned environment; " +
-                        env_->who().name() + " has no goals");
-    relabelled_slot_ = metrics_.slot("replay/relabelled_fraction");
-    her_ = std::make_unique<Hindsight>(capacity, obs_dim_, goal_dim_,
-                                       cfg_.replay.real("her_k"),
-                                       derive(seed_, kHindsight));
-  }
-  critic_b_ = std::make_unique<BatchBuffers>(B, alg_obs_dim_, act_dim_);
-  actor_b_ = std::make_unique<BatchBuffers>(B, alg_obs_dim_, act_dim_);
-  td_.resize(B);
-  grads_.resize(std::size_t(K) * B * act_dim_);
-  driver_.resize(B);
+void Trainer::write_checkpoint(uint64_t done) {
+  const auto t0 = std::chrono::steady_clock::now();
+  CheckpointWriter w(dir_);
+  const std::string manifest = manifest_text(run_.cfg, done);
+  w.section("manifest", manifest.data(), manifest.size());
+  const std::string cfg = config_text(run_.cfg);
+  w.section("config", cfg.data(), cfg.size());
+  StateOut host;
+  host.put(done);
+  collect_->save(host);
+  learn_->save(host);
+  record_->save(host);
+  w.section("host", host.bytes());
+  run_.replay->save(w);
+  if (run_.her) run_.her->save(w);
+  w.section("env", run_.env->save());
+  w.section("eval_env", run_.eval_env->save());
+  w.section("algorithm", run_.alg->save());
+  w.section("critic_sampler", run_.critic->save());
+  if (run_.actor) w.section("actor_sampler", run_.actor->save());
+  const uint64_t bytes = w.commit();
+  const double s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
+  run_.log.write_file(VMFER_LOG_INFO,
+                      "checkpoint at step " + std::to_string(done) + ": " +
+                          format_number("%.1f", double(bytes) / 1e6) +
+                          " MB in " + format_number("%.2f", s) + " s");
+}
 
-  train_csv_ =
-      std::make_unique<TrainCsv>((fs::path(dir_) / "train.csv").string());
-  eval_csv_ = std::fopen((fs::path(dir_) / "eval.csv").string().c_str(), "w");
-  if (!eval_csv_) throw RunError(dir_ + "/eval.csv: cannot write");
-  std::fprintf(eval_csv_,
-               "step,return_mean,return_std,return_min,return_max,length_mean,"
-               "episodes,success_rate,wall_time_s\n");
-  std::fflush(eval_csv_);
-
-  log_.write(VMFER_LOG_INFO, "",
-             "training " + cfg_.algorithm.plugin_id + " on " +
-                 cfg_.env.plugin_id + " for " + std::to_string(steps_) +
-                 " steps (critic sampler " + cfg_.critic_sampler.plugin_id +
-                 ", actor sampler " + cfg_.actor_sampler.plugin_id + ", " +
-                 std::to_string(updates_per_step_) +
-                 " updates/step); run folder " + dir_);
-
-  auto prev_int = std::signal(SIGINT, on_signal);
-  auto prev_term = std::signal(SIGTERM, on_signal);
-  g_interrupted = false;
-  struct Restore {
-    decltype(prev_int) i, t;
-    ~Restore() {
-      std::signal(SIGINT, i);
-      std::signal(SIGTERM, t);
-    }
-  } restore{prev_int, prev_term};
-
-  HostRng warm_rng(derive(seed_, kWarmup));
-  std::vector<float> obs(obs_dim_), next_obs(obs_dim_), action(act_dim_);
-  std::vector<float> alg_obs(alg_obs_dim_), next_alg_obs(alg_obs_dim_);
-  uint64_t episode = 0;
-  double ep_return = 0;
-  env_->reset(derive(seed_, kTrainEpisode, episode), obs.data());
-  observe_goal(obs.data(), *env_, alg_obs.data());
-
-  uint64_t step = 0;
-  for (; step < steps_ && !g_interrupted; ++step) {
-    step_ = step;
-    if (step < warmup_) {
-      for (uint32_t j = 0; j < act_dim_; ++j) {
-        const double lo = spec.action_low[j], hi = spec.action_high[j];
-        action[j] = float(lo + (hi - lo) * warm_rng.uniform());
-      }
-    } else {
-      alg_->act(1, alg_obs.data(), false, action.data());
-    }
-    const vmfer_step_result_t r = env_->step(action.data(), next_obs.data());
-    check_step(next_obs.data(), r.reward, step);
-    observe_goal(next_obs.data(), *env_, next_alg_obs.data());
-    const uint64_t slot =
-        replay_->add(alg_obs.data(), action.data(), float(r.reward),
-                     next_alg_obs.data(), r.terminated != 0);
-    if (her_) her_->on_add(slot, episode, achieved_.data());
-    const uint64_t gen = replay_->generation(slot);
-    critic_->insert(1, &slot, &gen);
-    if (actor_) actor_->insert(1, &slot, &gen);
-
-    ep_return += r.reward;
-    if (r.terminated || r.truncated) {
-      if (goal_dim_) {
-        float success = 0;
-        env_->is_success(1, achieved_.data(), desired_.data(), &success);
-        ep_success_sum_ += success;
-      }
-      ep_return_sum_ += ep_return;
-      ++ep_count_since_log_;
-      ++episodes_;
-      ep_return = 0;
-      ++episode;
-      env_->reset(derive(seed_, kTrainEpisode, episode), obs.data());
-      observe_goal(obs.data(), *env_, alg_obs.data());
-    } else {
-      std::swap(obs, next_obs);
-      std::swap(alg_obs, next_alg_obs);
-    }
-
-    if (step + 1 >= warmup_ && replay_->size() >= 1)
-      for (uint32_t u = 0; u < updates_per_step_; ++u) gradient_step();
-
+int Trainer::loop(uint64_t first) {
+  SignalScope signals;
+  const Settings &s = run_.settings;
+  uint64_t step = first;
+  for (; step < s.steps && !g_interrupted; ++step) {
+    record_->episode(collect_->step(step));
+    if (step + 1 >= s.warmup && run_.replay->size() >= 1)
+      for (uint32_t u = 0; u < run_.updates_per_step; ++u)
+        learn_->gradient_step(run_.progress(step + 1));
     const uint64_t done = step + 1;
-    if (eval_episodes_ > 0 && eval_every_ > 0 && done % eval_every_ == 0)
-      evaluate(done);
-    if (done % log_every_ == 0) log_row(done);
-    progress(done, false);
+    step_ = done;
+    if (s.eval_episodes > 0 && s.eval_every > 0 && done % s.eval_every == 0)
+      record_->evaluation(evaluate_->evaluate(done));
+    if (done % s.log_every == 0) record_->log_row(done, *learn_);
+    if (s.checkpoint_every > 0 && done % s.checkpoint_every == 0 &&
+        done < s.steps) {
+      checkpoint(done);
+      status("running", done);
+    }
+    record_->progress(done, false);
   }
+  step_ = step;
 
   const bool interrupted = g_interrupted.load();
   if (!interrupted) {
-    if (eval_episodes_ > 0 && last_eval_step_ != step) evaluate(step);
-    if (last_log_step_ != step) log_row(step);
-  } else if (last_log_step_ != step) {
-    log_row(step);
+    if (s.eval_episodes > 0 && record_->last_eval_step() != step)
+      record_->evaluation(evaluate_->evaluate(step));
+    if (record_->last_log_step() != step) record_->log_row(step, *learn_);
   }
-  clear_line();
-  std::fclose(eval_csv_);
-  eval_csv_ = nullptr;
-  if (metrics_.dropped_non_finite())
-    log_.write(VMFER_LOG_WARNING, "",
-               std::to_string(metrics_.dropped_non_finite()) +
-                   " non-finite metric values were dropped");
+  record_->clear_line();
+  // Interrupted runs keep the partial interval in the checkpoint, not in
+  // train.csv, so a resumed run writes exactly the rows of an uninterrupted
+  // one.
+  checkpoint(step);
+  status(interrupted ? "interrupted" : "finished", step);
+  if (run_.metrics.dropped_non_finite())
+    run_.log.write(VMFER_LOG_WARNING, "",
+                   std::to_string(run_.metrics.dropped_non_finite()) +
+                       " non-finite metric values were dropped");
+  const double t = record_->elapsed();
   const std::string summary =
       std::string(interrupted ? "interrupted" : "finished") + " after " +
-      std::to_string(step) + " steps in " + duration(elapsed()) + " (" +
-      fmt("%.0f", double(step) / std::max(elapsed(), 1e-9)) + " steps/s, " +
-      std::to_string(updates_) + " critic and " +
-      std::to_string(actor_updates_) + " actor updates)" +
-      (std::isnan(last_eval_)
+      std::to_string(step) + " steps in " + format_number("%.0f", t) + " s (" +
+      std::to_string(learn_->critic_updates()) + " critic and " +
+      std::to_string(learn_->actor_updates()) + " actor updates)" +
+      (std::isnan(record_->last_eval())
            ? ""
-           : "; last evaluation return " + fmt("%.2f", last_eval_)) +
-      "; results in " + dir_;
-  log_.write(VMFER_LOG_INFO, "", summary);
+           : "; last evaluation return " +
+                 format_number("%.2f", record_->last_eval())) +
+      "; results in " + dir_ +
+      (interrupted ? "; continue with `vmfer train --resume " + dir_ + "`"
+                   : "");
+  run_.log.write(VMFER_LOG_INFO, "", summary);
   return interrupted ? 130 : 0;
-}
-
-void Trainer::gradient_step() {
-  const uint32_t B = uint32_t(batch_);
-  const double prog = progress_fraction(step_ + 1);
-  critic_->sample(B, prog, critic_b_->slot.data(), critic_b_->weight.data());
-  replay_->gather(B, critic_b_->slot.data(), critic_b_->weight.data(),
-                  *critic_b_);
-  if (her_)
-    metrics_.add(relabelled_slot_,
-                 double(her_->relabel(*critic_b_, B, *env_)) / B);
-  const vmfer_batch_t cb = critic_b_->view(B);
-  const bool want_td = critic_->wants(VMFER_FEEDBACK_TD_ERROR);
-  alg_->update_critic(cb, want_td ? td_.data() : nullptr);
-  ++updates_;
-  if (want_td) {
-    for (uint32_t i = 0; i < B; ++i)
-      if (!std::isfinite(td_[i]) || td_[i] < 0)
-        throw RunError(
-            alg_->who().name() + ": update_critic returned TD error " +
-            std::to_string(td_[i]) + " for sample " + std::to_string(i));
-    vmfer_feedback_t fb{};
-    fb.size = B;
-    fb.kinds = VMFER_FEEDBACK_TD_ERROR;
-    fb.slot = critic_b_->slot.data();
-    fb.generation = critic_b_->generation.data();
-    fb.td_error = td_.data();
-    critic_->update(fb);
-  }
-  if (alg_->actor_update_due()) actor_update(cb);
-}
-
-void Trainer::feedback_gradients(SamplerHandle &s, const BatchBuffers &b,
-                                 uint32_t n) {
-  vmfer_feedback_t fb{};
-  fb.size = n;
-  fb.kinds = VMFER_FEEDBACK_ACTION_GRADIENTS;
-  fb.slot = b.slot.data();
-  fb.generation = b.generation.data();
-  fb.action_gradients = grads_.data();
-  fb.driver = driver_.data();
-  fb.num_critics = alg_->info().num_critics;
-  fb.action_dim = act_dim_;
-  s.update(fb);
-}
-
-void Trainer::actor_update(const vmfer_batch_t &critic_batch) {
-  const uint32_t B = uint32_t(batch_);
-  ++actor_updates_;
-  if (!actor_) {
-    // "same": the actor trains on the critic batch.
-    if (critic_->wants(VMFER_FEEDBACK_ACTION_GRADIENTS)) {
-      alg_->update_actor_with_gradients(critic_batch, grads_.data(),
-                                        driver_.data());
-      feedback_gradients(*critic_, *critic_b_, B);
-    } else {
-      alg_->update_actor(critic_batch);
-    }
-    return;
-  }
-  const bool want_grads = actor_->wants(VMFER_FEEDBACK_ACTION_GRADIENTS);
-  const uint32_t draws = actor_->info().batches_per_draw;
-  const double prog = progress_fraction(step_ + 1);
-  for (uint32_t d = 0; d < draws; ++d) {
-    actor_->sample(B, prog, actor_b_->slot.data(), actor_b_->weight.data());
-    replay_->gather(B, actor_b_->slot.data(), actor_b_->weight.data(),
-                    *actor_b_);
-    if (her_) her_->relabel(*actor_b_, B, *env_);
-    const vmfer_batch_t ab = actor_b_->view(B);
-    const bool last = d + 1 == draws;
-    if (!want_grads) {
-      if (last) alg_->update_actor(ab);
-      continue;
-    }
-    if (last)
-      alg_->update_actor_with_gradients(ab, grads_.data(), driver_.data());
-    else
-      alg_->compute_gradients(ab, grads_.data(), driver_.data());
-    feedback_gradients(*actor_, *actor_b_, B);
-  }
-}
-
-void Trainer::evaluate(uint64_t step) {
-  const vmfer_env_spec_t &spec = eval_env_->spec();
-  std::vector<float> obs(obs_dim_), alg_obs(alg_obs_dim_), action(act_dim_);
-  std::vector<double> returns;
-  double length_sum = 0, successes = 0;
-  for (uint64_t e = 0; e < eval_episodes_ && !g_interrupted; ++e) {
-    eval_env_->reset(derive(seed_, kEvalEpisode, e), obs.data());
-    observe_goal(obs.data(), *eval_env_, alg_obs.data());
-    double ret = 0;
-    uint64_t len = 0;
-    for (;;) {
-      alg_->act(1, alg_obs.data(), true, action.data());
-      const vmfer_step_result_t r = eval_env_->step(action.data(), obs.data());
-      check_step(obs.data(), r.reward, step);
-      observe_goal(obs.data(), *eval_env_, alg_obs.data());
-      ret += r.reward;
-      ++len;
-      if (r.terminated || r.truncated ||
-          len >= 100 * uint64_t(spec.max_episode_steps))
-        break;
-    }
-    if (goal_dim_) {
-      float s = 0;
-      eval_env_->is_success(1, achieved_.data(), desired_.data(), &s);
-      successes += s;
-    }
-    returns.push_back(ret);
-    length_sum += double(len);
-  }
-  if (returns.empty()) return;
-  const double n = double(returns.size());
-  double mean = 0, var = 0;
-  for (double r : returns) mean += r / n;
-  for (double r : returns) var += (r - mean) * (r - mean) / n;
-  const auto [mn, mx] = std::minmax_element(returns.begin(), returns.end());
-  std::fprintf(eval_csv_, "%llu,%.6f,%.6f,%.6f,%.6f,%.3f,%zu,%s,%.3f\n",
-               (unsigned long long)step, mean, std::sqrt(var), *mn, *mx,
-               length_sum / n, returns.size(),
-               goal_dim_ ? fmt("%.4f", successes / n).c_str() : "", elapsed());
-  std::fflush(eval_csv_);
-  last_eval_ = mean;
-  last_eval_step_ = step;
-  if (plain_)
-    log_.write(
-        VMFER_LOG_INFO, "",
-        "eval at step " + std::to_string(step) + ": return " +
-            fmt("%.2f", mean) + " +- " + fmt("%.2f", std::sqrt(var)) +
-            (goal_dim_ ? ", success " + fmt("%.3f", successes / n) : ""));
-}
-
-void Trainer::log_row(uint64_t step) {
-  const double now = elapsed();
-  const double rate =
-      double(step - last_log_step_) / std::max(now - last_log_time_, 1e-9);
-  std::vector<std::pair<std::string, double>> row = {
-      {"step", double(step)},        {"wall_time_s", now},
-      {"cpu_time_s", cpu_seconds()}, {"steps_per_s", rate},
-      {"updates", double(updates_)}, {"episodes", double(episodes_)},
-  };
-  if (ep_count_since_log_) {
-    row.emplace_back("episode_return_mean",
-                     ep_return_sum_ / double(ep_count_since_log_));
-    if (goal_dim_)
-      row.emplace_back("episode_success_mean",
-                       ep_success_sum_ / double(ep_count_since_log_));
-  }
-  for (auto &m : metrics_.flush()) row.push_back(std::move(m));
-  train_csv_->add(row);
-  ep_return_sum_ = 0;
-  ep_success_sum_ = 0;
-  ep_count_since_log_ = 0;
-  last_log_time_ = now;
-  last_log_step_ = step;
-  if (plain_)
-    log_.write(VMFER_LOG_INFO, "",
-               "step " + std::to_string(step) + "/" + std::to_string(steps_) +
-                   ", " + fmt("%.0f", rate) + " steps/s, ETA " +
-                   duration(double(steps_ - step) / std::max(rate, 1e-9)));
-}
-
-void Trainer::progress(uint64_t step, bool force) {
-  if (!live_) return;
-  const auto now = std::chrono::steady_clock::now();
-  if (!force && now - last_line_ < std::chrono::milliseconds(250)) return;
-  last_line_ = now;
-  const double t = elapsed();
-  const double rate = double(step) / std::max(t, 1e-9);
-  std::string line = "step " + std::to_string(step) + "/" +
-                     std::to_string(steps_) +
-                     fmt(" (%.0f%%)", 100.0 * double(step) / double(steps_)) +
-                     "  " + fmt("%.0f", rate) + " steps/s  ETA " +
-                     duration(double(steps_ - step) / std::max(rate, 1e-9));
-  if (!std::isnan(last_eval_)) line += "  eval " + fmt("%.1f", last_eval_);
-  std::fprintf(stderr, "\r\033[K%s", line.c_str());
-  std::fflush(stderr);
-  line_shown_ = true;
 }
 
 }  // namespace
@@ -668,9 +389,59 @@ std::string run_folder(const Config &c, const std::string &out_override) {
 int train(const Config &config, const std::string &run_dir) {
   Trainer t(config, run_dir);
   try {
-    return t.run();
+    return t.start();
   } catch (const std::exception &e) {
-    t.record_failure(e.what());
+    t.fail(e.what());
+    throw;
+  }
+}
+
+void check_resumable(const std::string &run_dir, const PluginSet &plugins) {
+  std::error_code ec;
+  if (!fs::is_directory(run_dir, ec))
+    throw ConfigError("--resume " + run_dir + ": no such run folder");
+  const CheckpointReader ck(checkpoint_path(run_dir));
+  const toml::table manifest = parse_section(ck, "manifest");
+  if (const toml::table *ps = manifest["plugins"].as_table())
+    for (const auto &[part, node] : *ps) {
+      const toml::table *e = node.as_table();
+      if (!e) continue;
+      const std::string id = (*e)["id"].value_or(std::string());
+      const std::string version = (*e)["version"].value_or(std::string());
+      const std::string library = (*e)["library"].value_or(std::string());
+      const Plugin *found = nullptr;
+      for (const auto &p : plugins.plugins())
+        if (p.id == id) found = &p;
+      if (!found)
+        throw ConfigError(ck.path() + ": the run's " + std::string(part.str()) +
+                          " '" + id + "' " + version + " (" + library +
+                          ") is not found; add its folder to plugin_paths "
+                          "or VMFER_PLUGIN_PATH");
+      if (version != found->desc->version)
+        throw ConfigError(ck.path() + ": the run's " + std::string(part.str()) +
+                          " '" + id + "' was version " + version +
+                          ", but the plugin found is version " +
+                          found->desc->version + " (" + found->library->path +
+                          "); a checkpoint resumes only with the same version");
+    }
+}
+
+int resume(const Config &config, const std::string &run_dir) {
+  const CheckpointReader ck(checkpoint_path(run_dir));
+  const toml::table was = parse_section(ck, "config");
+  const std::string diff = config_differences(was, config.to_toml());
+  if (!diff.empty())
+    throw ConfigError("--resume " + run_dir +
+                      ": the configuration differs from the one the "
+                      "checkpoint was written with: " +
+                      diff);
+  Trainer t(config, run_dir);
+  try {
+    return t.resume(ck);
+  } catch (const ConfigError &) {
+    throw;  // the run is as it was: still resumable once corrected
+  } catch (const std::exception &e) {
+    t.fail(e.what());
     throw;
   }
 }

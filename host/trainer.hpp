@@ -1,17 +1,10 @@
-// The training loop of `vmfer train`.
+// `vmfer train`: a new run, or the continuation of one from its checkpoint.
 //
-// Per environment step: act (uniformly random during warm-up, the behaviour
-// policy after), step the environment, store the transition, and once warm-up
-// is over make the configured number of gradient steps. One gradient step:
-//
-//   critic batch <- critic sampler          update_critic -> TD errors
-//   if actor_update_due():
-//     actor batch <- critic batch ("same") or the actor sampler, which may
-//     ask for extra batches whose action gradients only refresh priorities
-//     update_actor (with action gradients when a sampler consumes them)
-//
-// Evaluation runs the deterministic policy on a separate environment
-// instance, on the same fixed set of seeded episodes every time.
+// Per environment step the trainer runs the stages of stages.hpp: collect
+// (act, step, store), learn (the configured number of gradient steps once
+// warm-up is over), then evaluate, record and checkpoint when they are due.
+// Interrupted (SIGINT / SIGTERM) between two steps, it writes a checkpoint
+// and exits with 130; a second signal ends the process at once.
 #pragma once
 
 #include <string>
@@ -25,8 +18,21 @@ namespace vmfer::host {
 /// runs/<YYYYmmdd-HHMMSS>-<env>-<algorithm>-s<seed>.
 std::string run_folder(const Config &config, const std::string &out_override);
 
-/// Runs the training. Returns the process exit code (0, or 130 when
-/// interrupted). Throws ConfigError / RunError.
+/// Runs a new training into run_dir (which must not exist or be empty).
+/// Every plugin instance is created and checked before the folder is made.
+/// Returns the exit code (0, or 130 when interrupted). Throws ConfigError /
+/// RunError.
 int train(const Config &config, const std::string &run_dir);
+
+/// Checks, before the configuration is resolved, that the checkpoint of
+/// run_dir is intact and that every plugin it was written with is found
+/// with the same version. Throws ConfigError saying what is wrong.
+void check_resumable(const std::string &run_dir, const PluginSet &plugins);
+
+/// Continues the run in run_dir from its checkpoint. config is the run's
+/// configuration (its config.toml, with any --set overrides) and must equal
+/// the one the checkpoint was written with, except for run.out and
+/// run.progress; otherwise ConfigError lists the keys that differ.
+int resume(const Config &config, const std::string &run_dir);
 
 }  // namespace vmfer::host

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config python3
   libeigen3-dev libopenblas-dev
   libmujoco-dev libqhull-dev
-  libtomlplusplus-dev catch2 libcli11-dev
+  libtomlplusplus-dev catch2 libcli11-dev zlib1g-dev
   libbenchmark-dev
   libopenmpi-dev openmpi-bin
 )

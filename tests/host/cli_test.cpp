@@ -181,7 +181,7 @@ TEST_CASE("a non-finite observation stops the run with step and plugin id",
   CHECK_THAT(r.err,
              Catch::Contains(
                  "env 'broken-nan-obs' returned a non-finite observation[0]") &&
-                 Catch::Contains("at step 2"));
+                 Catch::Contains("at step 3"));
   // Nothing is lost: the folder keeps the resolved config and the error.
   CHECK(fs::exists(out + "/config.toml"));
   CHECK_THAT(slurp(out + "/log.txt"),

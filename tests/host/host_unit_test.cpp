@@ -3,11 +3,13 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <set>
 
 #include "errors.hpp"
 #include "instances.hpp"
 #include "params.hpp"
 #include "replay.hpp"
+#include "seeds.hpp"
 #include "text.hpp"
 
 using namespace vmfer::host;
@@ -124,4 +126,39 @@ TEST_CASE("plugin metrics are attributed to their part and averaged",
   const auto next = m.flush();
   REQUIRE(next.size() == 1);
   CHECK(next[0].first == "actor_sampler/kappa_mean");
+}
+
+TEST_CASE("mix is splitmix64's output function", "[host][seeds]") {
+  // The first outputs of splitmix64 seeded with 0 and with 1234567 (the
+  // test vectors of the reference implementation by S. Vigna).
+  CHECK(mix(0) == 0xe220a8397b1dcdafULL);
+  CHECK(mix(1234567) == 6457827717110365317ULL);
+  CHECK(mix(1234567 + 0x9e3779b97f4a7c15ULL) == 3203168211198807973ULL);
+}
+
+TEST_CASE("seed derivation is pinned: changing it changes every run",
+          "[host][seeds]") {
+  CHECK(derive(0, kTrainEpisode, 0) == 4964578127960768432ULL);
+  CHECK(derive(0, kTrainEpisode, 1) == 5067554077270220563ULL);
+  CHECK(derive(0, kAlgorithm) == 4054333711111971272ULL);
+  CHECK(derive(1, kAlgorithm) == 15354349423939954581ULL);
+  CHECK(derive(42, kEvalEpisode, 3) == 2065760409411080217ULL);
+  for (uint64_t seed : {0ull, 7ull, 123456789ull})
+    for (uint64_t s = kTrainEpisode; s <= kHindsight; ++s)
+      for (uint64_t i = 0; i < 3; ++i)
+        CHECK(derive(seed, s, i) == mix(mix(mix(seed) ^ s) ^ i));
+  HostRng r(derive(0, kWarmup));
+  CHECK(r.uniform() == 0.34220829410727593);
+  CHECK(r.uniform() == 0.58888019594873964);
+  CHECK(r.state() == derive(0, kWarmup) + 2);
+}
+
+TEST_CASE("derived seeds differ across streams, indices and run seeds",
+          "[host][seeds]") {
+  std::set<uint64_t> seen;
+  std::size_t n = 0;
+  for (uint64_t seed = 0; seed < 20; ++seed)
+    for (uint64_t s = kTrainEpisode; s <= kHindsight; ++s)
+      for (uint64_t i = 0; i < 50; ++i, ++n) seen.insert(derive(seed, s, i));
+  CHECK(seen.size() == n);
 }

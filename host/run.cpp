@@ -1,0 +1,98 @@
+// Set-up: the settings and every plugin instance of a run.
+#include <algorithm>
+#include <cmath>
+
+#include "errors.hpp"
+#include "stages.hpp"
+
+namespace vmfer::host {
+
+Settings::Settings(const Config &c)
+    : seed(uint64_t(c.run.integer("seed"))),
+      steps(uint64_t(c.run.integer("steps"))),
+      warmup(uint64_t(c.run.integer("warmup_steps"))),
+      batch(uint64_t(c.run.integer("batch_size"))),
+      eval_every(uint64_t(c.run.integer("eval_every"))),
+      eval_episodes(uint64_t(c.run.integer("eval_episodes"))),
+      log_every(uint64_t(c.run.integer("log_every"))),
+      checkpoint_every(uint64_t(c.run.integer("checkpoint_every"))),
+      capacity(
+          std::min<uint64_t>(uint64_t(c.replay.integer("capacity")), steps)) {}
+
+Run::Run(const Config &c) : cfg(c), settings(c) {
+  env = std::make_unique<EnvHandle>(*cfg.env.plugin, cfg.env.params, env_svc);
+  eval_env =
+      std::make_unique<EnvHandle>(*cfg.env.plugin, cfg.env.params, eval_svc);
+  const vmfer_env_spec_t &spec = env->spec();
+  obs_dim = spec.obs_dim;
+  act_dim = spec.action_dim;
+  goal_dim = spec.goal_dim;
+  alg_obs_dim = obs_dim + goal_dim;
+
+  const uint32_t B = uint32_t(settings.batch);
+  alg = std::make_unique<AlgorithmHandle>(*cfg.algorithm.plugin,
+                                          cfg.algorithm.params,
+                                          algorithm_setup(cfg, spec), alg_svc);
+  num_critics = alg->info().num_critics;
+  const int64_t ups = cfg.run.integer("updates_per_step");
+  updates_per_step =
+      ups > 0 ? uint32_t(ups) : alg->info().critic_updates_per_step;
+
+  vmfer_sampler_setup_t ss{};
+  ss.capacity = settings.capacity;
+  ss.max_batch_size = B;
+  ss.num_critics = num_critics;
+  ss.action_dim = act_dim;
+  ss.seed = derive(settings.seed, kCriticSampler);
+  critic = std::make_unique<SamplerHandle>(*cfg.critic_sampler.plugin,
+                                           cfg.critic_sampler.params, ss,
+                                           critic_svc, "critic_sampler");
+  if (!cfg.actor_same()) {
+    ss.seed = derive(settings.seed, kActorSampler);
+    actor = std::make_unique<SamplerHandle>(*cfg.actor_sampler.plugin,
+                                            cfg.actor_sampler.params, ss,
+                                            actor_svc, "actor_sampler");
+  }
+  for (SamplerHandle *s : {critic.get(), actor.get()}) {
+    if (s && s->wants(VMFER_FEEDBACK_ACTION_GRADIENTS) && !alg->gradients())
+      throw ConfigError(s->who().name() +
+                        " needs the per-critic action gradients of the "
+                        "algorithm (extension " VMFER_EXT_ACTION_GRADIENTS
+                        "), which " +
+                        alg->who().name() + " does not offer");
+  }
+
+  replay = std::make_unique<Replay>(settings.capacity, alg_obs_dim, act_dim);
+  if (cfg.replay.string("her") != "off") {
+    if (!goal_dim)
+      throw ConfigError("replay.her = \"" + cfg.replay.string("her") +
+                        "\" needs a goal-conditioned environment; " +
+                        env->who().name() + " has no goals");
+    her = std::make_unique<Hindsight>(settings.capacity, obs_dim, goal_dim,
+                                      cfg.replay.real("her_k"),
+                                      derive(settings.seed, kHindsight));
+  }
+}
+
+void Run::observe(const float *obs, EnvHandle &e, float *alg_obs,
+                  float *achieved, float *desired) const {
+  std::copy_n(obs, obs_dim, alg_obs);
+  if (!goal_dim) return;
+  e.goals(achieved, desired);
+  std::copy_n(desired, goal_dim, alg_obs + obs_dim);
+}
+
+void Run::check_step(const EnvHandle &e, const float *obs, double reward,
+                     uint64_t step) const {
+  for (uint32_t i = 0; i < obs_dim; ++i)
+    if (!std::isfinite(obs[i]))
+      throw RunError(e.who().name() + " returned a non-finite observation[" +
+                     std::to_string(i) + "] = " + std::to_string(obs[i]) +
+                     " at step " + std::to_string(step));
+  if (!std::isfinite(reward))
+    throw RunError(e.who().name() + " returned a non-finite reward (" +
+                   std::to_string(reward) + ") at step " +
+                   std::to_string(step));
+}
+
+}  // namespace vmfer::host

@@ -1,0 +1,388 @@
+// Checkpoints and `vmfer train --resume`: a resumed run is the uninterrupted
+// run (same CSV rows, same final state), a checkpoint survives kill -9 at
+// any moment, and a bad checkpoint or a changed configuration is refused
+// with a message, touching nothing.
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "../support/process.hpp"
+#include "checkpoint.hpp"
+
+using vmfer::test::Result;
+using vmfer::test::run;
+using vmfer::test::sh;
+using vmfer::test::slurp;
+using vmfer::test::TempDir;
+namespace fs = std::filesystem;
+namespace vh = vmfer::host;
+
+namespace {
+
+const std::string kExe = VMFER_EXE;
+
+Result cli(const std::string &args) {
+  return run("env -u VMFER_PLUGIN_PATH " + sh(kExe) + " " + args);
+}
+
+/// Starts vmfer in the background; returns its pid.
+pid_t spawn(const std::vector<std::string> &args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char *> argv;
+    argv.push_back(const_cast<char *>(kExe.c_str()));
+    for (const auto &a : args) argv.push_back(const_cast<char *>(a.c_str()));
+    argv.push_back(nullptr);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    dup2(devnull, STDOUT_FILENO);
+    dup2(devnull, STDERR_FILENO);
+    unsetenv("VMFER_PLUGIN_PATH");
+    execv(kExe.c_str(), argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::vector<std::string> train_args(const std::vector<std::string> &sets,
+                                    const std::string &out) {
+  std::vector<std::string> a = {"train", "--out", out};
+  for (const auto &s : sets) {
+    a.push_back("--set");
+    a.push_back(s);
+  }
+  return a;
+}
+
+std::string train_cmd(const std::vector<std::string> &sets,
+                      const std::string &out) {
+  std::string c = "train --out " + sh(out);
+  for (const auto &s : sets) c += " --set " + sh(s);
+  return c;
+}
+
+/// A CSV file without the columns that measure time, which differ between
+/// any two runs.
+std::vector<std::vector<std::string>> rows_without_time(
+    const std::string &path) {
+  std::ifstream f(path);
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::size_t> keep;
+  std::string line;
+  bool header = true;
+  while (std::getline(f, line)) {
+    std::vector<std::string> cells;
+    std::string cell;
+    std::stringstream s(line);
+    while (std::getline(s, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    if (header) {
+      for (std::size_t i = 0; i < cells.size(); ++i)
+        if (cells[i] != "wall_time_s" && cells[i] != "cpu_time_s" &&
+            cells[i] != "steps_per_s")
+          keep.push_back(i);
+      header = false;
+    }
+    std::vector<std::string> kept;
+    for (std::size_t i : keep) kept.push_back(i < cells.size() ? cells[i] : "");
+    rows.push_back(kept);
+  }
+  return rows;
+}
+
+std::string state_of(const std::string &run_dir) {
+  const std::string s = slurp(run_dir + "/status.toml");
+  const auto at = s.find("state = '");
+  if (at == std::string::npos) return "";
+  return s.substr(at + 9, s.find('\'', at + 9) - at - 9);
+}
+
+uint64_t step_of(const std::string &run_dir) {
+  const std::string s = slurp(run_dir + "/status.toml");
+  const auto at = s.find("step = ");
+  return at == std::string::npos ? 0 : std::stoull(s.substr(at + 7));
+}
+
+/// Compares two finished runs: CSV rows (time columns aside) and every
+/// state section of their final checkpoints, byte for byte.
+void require_same_run(const std::string &a, const std::string &b) {
+  CHECK(rows_without_time(a + "/eval.csv") ==
+        rows_without_time(b + "/eval.csv"));
+  CHECK(rows_without_time(a + "/train.csv") ==
+        rows_without_time(b + "/train.csv"));
+  const vh::CheckpointReader ca(a + "/checkpoint.vmfer"),
+      cb(b + "/checkpoint.vmfer");
+  for (const char *s : {"algorithm", "critic_sampler", "env", "replay"}) {
+    INFO("section " << s);
+    CHECK(ca.read(s) == cb.read(s));
+  }
+  for (const char *s : {"actor_sampler", "hindsight"}) {
+    INFO("section " << s);
+    REQUIRE(ca.has(s) == cb.has(s));
+    if (ca.has(s)) CHECK(ca.read(s) == cb.read(s));
+  }
+}
+
+/// Runs `sets` straight into A, and into B stopped by SIGINT once half the
+/// steps are done, then resumed; the two runs must be the same.
+void check_resume_equivalence(const std::vector<std::string> &sets,
+                              uint64_t steps) {
+  TempDir tmp;
+  const std::string a = tmp / "straight", b = tmp / "resumed";
+  std::vector<std::string> s = sets;
+  s.push_back("run.steps=" + std::to_string(steps));
+  s.push_back("run.checkpoint_every=" + std::to_string(steps / 2));
+  s.push_back("run.progress=off");
+  const Result ra = cli(train_cmd(s, a));
+  REQUIRE(ra.code == 0);
+
+  const pid_t pid = spawn(train_args(s, b));
+  // Stop somewhere after the half-way checkpoint.
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (step_of(b) < steps / 2 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGINT);
+  const int code = wait_exit(pid);
+  REQUIRE(code == 130);
+  REQUIRE(state_of(b) == "interrupted");
+  const uint64_t stopped = step_of(b);
+  CHECK(stopped >= steps / 2);
+  CHECK(stopped < steps);
+  const Result rb = cli("train --resume " + sh(b));
+  INFO(rb.err);
+  REQUIRE(rb.code == 0);
+  CHECK(rb.err.find("resumed") != std::string::npos);
+  REQUIRE(state_of(b) == "finished");
+  require_same_run(a, b);
+}
+
+const std::vector<std::string> kSmallPendulum = {
+    "run.warmup_steps=200", "run.batch_size=32", "run.eval_every=250",
+    "run.eval_episodes=2",  "run.log_every=100", "algorithm.hidden=32,32"};
+
+}  // namespace
+
+TEST_CASE(
+    "a resumed TD3 + vmf-uncertainty run on hopper equals the "
+    "uninterrupted run",
+    "[checkpoint][mujoco]") {
+  check_resume_equivalence(
+      {"env.plugin=hopper", "algorithm.plugin=td3",
+       "actor_sampler.plugin=vmf-uncertainty",
+       "actor_sampler.batches_per_actor_update=3", "run.warmup_steps=300",
+       "run.batch_size=64", "run.eval_every=400", "run.eval_episodes=2",
+       "run.log_every=100", "algorithm.hidden=64,64"},
+      3000);
+}
+
+TEST_CASE("a resumed SAC + per run on hopper equals the uninterrupted run",
+          "[checkpoint][mujoco]") {
+  check_resume_equivalence(
+      {"env.plugin=hopper", "algorithm.plugin=sac", "critic_sampler.plugin=per",
+       "actor_sampler.plugin=same", "run.warmup_steps=300", "run.batch_size=64",
+       "run.eval_every=400", "run.eval_episodes=2", "run.log_every=100",
+       "algorithm.hidden=64,64"},
+      3000);
+}
+
+TEST_CASE("a resumed TD3 + HER run on reach equals the uninterrupted run",
+          "[checkpoint][mujoco]") {
+  check_resume_equivalence(
+      {"env.plugin=reach", "algorithm.plugin=td3", "replay.her=future",
+       "actor_sampler.plugin=vmf-rank", "run.warmup_steps=300",
+       "run.batch_size=64", "run.eval_every=400", "run.eval_episodes=2",
+       "run.log_every=100", "algorithm.hidden=64,64"},
+      3000);
+}
+
+TEST_CASE("kill -9 at random moments never leaves a run that cannot resume",
+          "[checkpoint]") {
+  TempDir tmp;
+  const std::string a = tmp / "straight", b = tmp / "killed";
+  std::vector<std::string> s = kSmallPendulum;
+  // A checkpoint every 25 steps: most kills land in or near a write.
+  s.insert(s.end(),
+           {"run.steps=8000", "run.checkpoint_every=40", "run.progress=off",
+            "actor_sampler.plugin=vmf-rank", "algorithm.hidden=64,64"});
+  REQUIRE(cli(train_cmd(s, a)).code == 0);
+
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int> delay_ms(5, 150);
+  pid_t pid = spawn(train_args(s, b));
+  while (!fs::exists(b + "/checkpoint.vmfer"))
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  int kills = 0;
+  for (; kills < 200; ++kills) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    kill(pid, SIGKILL);
+    const int code = wait_exit(pid);
+    if (code == 0) break;  // finished before the kill
+    REQUIRE(code == 128 + SIGKILL);
+    // The checkpoint on disk is always a complete one.
+    REQUIRE_NOTHROW(vh::CheckpointReader(b + "/checkpoint.vmfer"));
+    pid = spawn({"train", "--resume", b});
+  }
+  if (state_of(b) != "finished") REQUIRE(wait_exit(pid) == 0);
+  INFO("kills: " << kills);
+  CHECK(kills >= 5);
+  REQUIRE(state_of(b) == "finished");
+  require_same_run(a, b);
+}
+
+namespace {
+
+/// A finished small pendulum run to damage in various ways.
+struct Fixture {
+  TempDir tmp;
+  std::string dir = tmp / "run";
+  std::vector<std::string> sets = [] {
+    auto s = kSmallPendulum;
+    s.insert(s.end(), {"run.steps=600", "run.progress=off"});
+    return s;
+  }();
+  Fixture() { REQUIRE(cli(train_cmd(sets, dir)).code == 0); }
+  std::string ckpt() const { return dir + "/checkpoint.vmfer"; }
+  std::vector<char> bytes() const {
+    std::ifstream f(ckpt(), std::ios::binary);
+    return {std::istreambuf_iterator<char>(f), {}};
+  }
+  void write(const std::vector<char> &b) const {
+    std::ofstream(ckpt(), std::ios::binary | std::ios::trunc)
+        .write(b.data(), std::streamsize(b.size()));
+  }
+  /// Every file of the run folder and its contents.
+  std::map<std::string, std::string> snapshot() const {
+    std::map<std::string, std::string> m;
+    for (const auto &e : fs::directory_iterator(dir))
+      m[e.path().filename().string()] = slurp(e.path().string());
+    return m;
+  }
+  /// Resuming is refused with exit 2, a message containing `what`, and no
+  /// file of the run folder changes.
+  void refused(const std::string &args, const std::string &what) const {
+    const auto before = snapshot();
+    const Result r = cli("train --resume " + sh(dir) + " " + args);
+    INFO(r.err);
+    CHECK(r.code == 2);
+    CHECK(r.err.find(what) != std::string::npos);
+    CHECK(snapshot() == before);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("damaged, foreign and mismatched checkpoints are refused",
+          "[checkpoint]") {
+  Fixture f;
+  const std::vector<char> good = f.bytes();
+  REQUIRE(good.size() > 1000);
+
+  SECTION("a flipped byte in the body") {
+    auto b = good;
+    b[b.size() / 2] ^= 0x40;
+    f.write(b);
+    f.refused("", "corrupted (checksum mismatch)");
+  }
+  SECTION("a truncated file") {
+    auto b = good;
+    b.resize(b.size() - 100);
+    f.write(b);
+    f.refused("", "truncated");
+  }
+  SECTION("an empty file") {
+    f.write({});
+    f.refused("", "not a vmfer checkpoint");
+  }
+  SECTION("a file that is not a checkpoint") {
+    const std::string text = "this is not a checkpoint, but long enough";
+    f.write(std::vector<char>(text.begin(), text.end()));
+    f.refused("", "wrong magic");
+  }
+  SECTION("another format version") {
+    auto b = good;
+    const uint32_t v = 99;
+    std::memcpy(b.data() + 8, &v, 4);
+    const uint32_t c =
+        uint32_t(crc32(0, reinterpret_cast<const Bytef *>(b.data()), 28));
+    std::memcpy(b.data() + 28, &c, 4);
+    f.write(b);
+    f.refused("", "checkpoint format 99");
+  }
+  SECTION("no checkpoint") {
+    fs::remove(f.ckpt());
+    f.refused("", "no checkpoint");
+  }
+  SECTION("a changed configuration names the keys") {
+    f.refused("--set run.steps=700 --set algorithm.tau=0.01",
+              "run.steps: 600 in the checkpoint, 700 now");
+    f.refused("--set algorithm.tau=0.01", "algorithm.tau");
+  }
+  SECTION("a plugin of another version") {
+    // Rewrite the checkpoint with a manifest naming another td3 version.
+    const vh::CheckpointReader in(f.ckpt());
+    std::map<std::string, std::vector<uint8_t>> sections;
+    for (const char *s :
+         {"manifest", "config", "host", "replay", "env", "eval_env",
+          "algorithm", "critic_sampler", "actor_sampler"})
+      sections[s] = in.read(s);
+    std::string m(sections["manifest"].begin(), sections["manifest"].end());
+    const auto at = m.find("version = '", m.find("[plugins.algorithm]"));
+    REQUIRE(at != std::string::npos);
+    m.replace(at, m.find('\'', at + 11) + 1 - at, "version = '0.0.1'");
+    sections["manifest"].assign(m.begin(), m.end());
+    fs::create_directories(f.tmp / "other");
+    vh::CheckpointWriter w(f.tmp / "other");
+    for (const auto &[name, bytes] : sections) w.section(name, bytes);
+    w.commit();
+    fs::copy_file(f.tmp / "other/checkpoint.vmfer", f.ckpt(),
+                  fs::copy_options::overwrite_existing);
+    f.refused("", "was version 0.0.1, but the plugin found is version");
+  }
+  SECTION("an intact checkpoint of a finished run resumes as finished") {
+    const Result r = cli("train --resume " + sh(f.dir));
+    CHECK(r.code == 0);
+    CHECK(r.err.find("already finished") != std::string::npos);
+  }
+}
+
+TEST_CASE("a second interrupt ends the process at once", "[checkpoint]") {
+  TempDir tmp;
+  const std::string dir = tmp / "run";
+  auto s = kSmallPendulum;
+  s.insert(s.end(), {"run.steps=100000", "run.progress=off"});
+  const pid_t pid = spawn(train_args(s, dir));
+  while (!fs::exists(dir + "/status.toml"))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGINT);
+  kill(pid, SIGINT);
+  CHECK(wait_exit(pid) == 130);
+}
+
+TEST_CASE("the run folder is made only once every plugin instance exists",
+          "[checkpoint]") {
+  TempDir tmp;
+  const std::string dir = tmp / "run";
+  const Result r =
+      cli("train --out " + sh(dir) + " --set algorithm.hidden=abc");
+  CHECK(r.code == 2);
+  CHECK_FALSE(fs::exists(dir));
+}
