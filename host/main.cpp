@@ -207,8 +207,10 @@ int main(int argc, char **argv) {
   sweep_cmd->add_option("file", sweep_opt.file, "sweep file (TOML)")
       ->required();
   sweep_cmd->add_option("--jobs", sweep_opt.jobs,
-                        "worker processes (default: the number of cores)");
-  sweep_cmd->add_option("--out", sweep_opt.out, "sweep folder");
+                        "runs at a time (default: the number of cores; "
+                        "under mpirun/srun: 1 per rank)");
+  sweep_cmd->add_option("--out", sweep_opt.out,
+                        "sweep folder (default: the file's `out`)");
   sweep_cmd->add_flag("--dry-run", sweep_opt.dry_run,
                       "print the runs and exit");
 

@@ -449,16 +449,16 @@ class Coordinator {
   }
 
   void on_signal(int sig) {
-    const int forward = sig == SIGHUP ? SIGTERM : sig;
+    const int forward = signal_to_forward(sig);
     if (!interrupted_) {
       interrupted_ = true;
       const char *name = sig == SIGINT    ? "SIGINT"
                          : sig == SIGTERM ? "SIGTERM"
                                           : "SIGHUP";
-      say(std::string("sweep: ") + name + ": stopping " +
-          std::to_string(running()) +
-          " running runs (they save a checkpoint); no new run starts. "
-          "Once more kills them.");
+      say(std::string("sweep: ") + name + ": " +
+          (forward ? "stopping " : "Slurm stops ") + std::to_string(running()) +
+          " running runs (each saves a checkpoint); no new run starts. A "
+          "second signal kills them.");
       children_.signal_all(forward);
 #ifdef VMFER_HAVE_MPI
       if (remote_)

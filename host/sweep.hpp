@@ -8,7 +8,8 @@ namespace vmfer::host {
 struct SweepOptions {
   std::string file;      ///< the sweep TOML
   std::string out;       ///< the sweep folder (default from the file)
-  unsigned jobs = 0;     ///< worker processes; 0 = the number of cores
+  unsigned jobs = 0;     ///< runs at a time (per rank under MPI); 0 = the
+                         ///< number of cores (1 per rank under MPI)
   bool dry_run = false;  ///< print the runs only
 };
 

@@ -142,6 +142,7 @@ std::vector<Outcome> Children::reap() {
 }
 
 void Children::signal_all(int sig) {
+  if (sig == 0) return;
   for (const Child &c : children_) kill(c.pid, sig);
 }
 
@@ -184,6 +185,11 @@ SignalCounter::~SignalCounter() {
 
 int SignalCounter::count() const { return g_count; }
 int SignalCounter::last() const { return g_last; }
+
+int signal_to_forward(int received) {
+  if (received == SIGTERM && std::getenv("SLURM_STEP_ID")) return 0;
+  return received == SIGHUP ? SIGTERM : received;
+}
 
 void nap(int ms) {
   timespec ts{ms / 1000, long(ms % 1000) * 1000000L};

@@ -301,7 +301,7 @@ class Reader {
           av.shown = av.base_shown;
         } else {
           av.label = label_for(e.key, v);
-          av.shown = value_text(v);
+          av.shown = v.is_string() ? v.as_string()->get() : value_text(v);
           av.sets.push_back({e.key + "=" + value_text(v), where(v)});
         }
         for (const AxisValue &other : axis.values)

@@ -174,6 +174,12 @@ class SignalCounter {
   struct sigaction old_[3];
 };
 
+/// The signal to pass on to the runs for one the sweep received (0: none).
+/// SIGHUP becomes SIGTERM. Inside a Slurm step (SLURM_STEP_ID) SIGTERM is
+/// not passed on: Slurm sends it to every process of the step, the runs
+/// included, and a second signal makes a run stop without its checkpoint.
+int signal_to_forward(int received);
+
 /// Sleeps up to ms milliseconds (less when a signal arrives).
 void nap(int ms);
 

@@ -214,8 +214,7 @@ int mpi_worker(unsigned jobs, int rank) {
     if (signals.count() > handled) {
       const bool again = interrupted;
       handled = signals.count();
-      const int sig = signals.last() == SIGHUP ? SIGTERM : signals.last();
-      interrupt(again ? SIGKILL : sig);
+      interrupt(again ? SIGKILL : signal_to_forward(signals.last()));
     }
     for (const Outcome &o : children.reap())
       report(&o, stopped || interrupted ? 0 : 1);

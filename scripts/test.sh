@@ -2,7 +2,8 @@
 # Sets everything up and runs the whole test suite:
 #   1. a Release build and every test (ctest), learning tests included;
 #   2. an AddressSanitizer + UndefinedBehaviorSanitizer build and every test
-#      except the slow learning ones (label "learning").
+#      except the slow learning ones (label "learning") and the mpirun ones
+#      (label "mpi": LeakSanitizer reports Open MPI's own allocations).
 # VMFER_SKIP_SANITIZE=1 skips the second pass.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -17,5 +18,5 @@ if [ "${VMFER_SKIP_SANITIZE:-0}" != "1" ]; then
   # expected failure exit (1 or 2) of the program under test.
   export ASAN_OPTIONS="detect_leaks=1:exitcode=86:strict_string_checks=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=86"
-  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" -LE learning)
+  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" -LE "learning|mpi")
 fi
