@@ -623,7 +623,7 @@ class Coordinator {
           ro.inputs.push_back(plan_.dir(i));
       ro.out = (fs::path(plan_.out) / "report").string();
       say("sweep: writing the report of " + std::to_string(ro.inputs.size()) +
-          " runs to " + ro.out);
+          (ro.inputs.size() == 1 ? " run" : " runs") + " to " + ro.out);
       int rc = 1;
       try {
         rc = report_command(ro);
