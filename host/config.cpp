@@ -81,14 +81,14 @@ std::string type_name(const toml::node &n) {
 const std::vector<vmfer_param_desc_t> &run_schema() {
   static const std::vector<vmfer_param_desc_t> s = {
       int_param("seed", 0, 0, 0, "seed of every random generator of the run"),
-      int_param("steps", 20000, 1, 0, "environment steps of training"),
+      int_param("steps", 10000, 1, 0, "environment steps of training"),
       int_param("warmup_steps", 1000, 0, 0,
                 "initial steps with uniformly random actions and no updates"),
       int_param("updates_per_step", 0, 0, 10000,
                 "critic updates per environment step; 0 = the algorithm's own "
                 "(1 for TD3/SAC, G for REDQ)"),
       int_param("batch_size", 256, 1, 65536, "transitions per minibatch"),
-      int_param("eval_every", 2000, 0, 0,
+      int_param("eval_every", 1000, 0, 0,
                 "environment steps between evaluations; 0 = only at the end"),
       int_param("eval_episodes", 10, 0, 100000,
                 "episodes per evaluation (deterministic policy); 0 = none"),

@@ -1,5 +1,6 @@
 #include "instances.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -214,8 +215,8 @@ void load_state(const Identity &who, const T *t,
                       status_name(st) + "): " + bounded(t->last_error(t)));
 }
 
-bool all_finite(const float *v, uint32_t n) {
-  for (uint32_t i = 0; i < n; ++i)
+bool all_finite(const float *v, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
     if (!std::isfinite(v[i])) return false;
   return true;
 }
@@ -334,7 +335,10 @@ void EnvHandle::load(const std::vector<uint8_t> &b) { load_state(who_, e_, b); }
 AlgorithmHandle::AlgorithmHandle(const Plugin &p, const ResolvedParams &params,
                                  const vmfer_algorithm_setup_t &setup,
                                  Services &services)
-    : who_{services.part(), p.id, p.library->path} {
+    : who_{services.part(), p.id, p.library->path},
+      action_dim_(setup.action_dim),
+      low_(setup.action_low, setup.action_low + setup.action_dim),
+      high_(setup.action_high, setup.action_high + setup.action_dim) {
   auto f = static_cast<const vmfer_algorithm_factory_t *>(p.factory);
   create_or_throw(who_, [&](char *err, uint32_t size) {
     return f->create(f, p.id.c_str(), &setup, params.reader(), services.c(),
@@ -386,6 +390,25 @@ void AlgorithmHandle::check(int32_t status, const char *call) const {
 void AlgorithmHandle::act(uint32_t n, const float *obs, bool deterministic,
                           float *action) {
   check(a_->act(a_, n, obs, deterministic ? 1 : 0, action), "act");
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t j = 0; j < action_dim_; ++j) {
+      float &x = action[std::size_t(i) * action_dim_ + j];
+      const float lo = low_[j], hi = high_[j];
+      if (x >= lo && x <= hi) continue;
+      const float slack_lo = kActionSlack * std::max(1.0f, std::fabs(lo));
+      const float slack_hi = kActionSlack * std::max(1.0f, std::fabs(hi));
+      if (std::isfinite(x) && x >= lo - slack_lo && x <= hi + slack_hi) {
+        x = std::min(std::max(x, lo), hi);
+        continue;
+      }
+      throw RunError(who_.name() + ": act returned action[" +
+                     std::to_string(j) + "] = " + std::to_string(x) +
+                     (std::isfinite(x)
+                          ? ", outside the action box [" + std::to_string(lo) +
+                                ", " + std::to_string(hi) + "]"
+                          : " (not finite)") +
+                     (n > 1 ? " for observation " + std::to_string(i) : ""));
+    }
 }
 void AlgorithmHandle::update_critic(const vmfer_batch_t &b, float *td) {
   check(a_->update_critic(a_, &b, td), "update_critic");
@@ -396,14 +419,36 @@ bool AlgorithmHandle::actor_update_due() {
 void AlgorithmHandle::update_actor(const vmfer_batch_t &b) {
   check(a_->update_actor(a_, &b), "update_actor");
 }
+void AlgorithmHandle::check_gradients(uint32_t n, const float *g,
+                                      const uint32_t *driver,
+                                      const char *call) const {
+  const uint32_t K = info_->num_critics;
+  const std::size_t total = std::size_t(K) * n * action_dim_;
+  if (!all_finite(g, total)) {
+    std::size_t at = 0;
+    while (at < total && std::isfinite(g[at])) ++at;
+    const std::size_t per = std::size_t(n) * action_dim_;
+    throw RunError(who_.name() + ": " + call +
+                   " returned a non-finite action gradient (critic " +
+                   std::to_string(at / per) + ", sample " +
+                   std::to_string(at % per / action_dim_) + ")");
+  }
+  for (uint32_t i = 0; i < n; ++i)
+    if (driver[i] >= K)
+      throw RunError(who_.name() + ": " + call + " named critic " +
+                     std::to_string(driver[i]) + " as the driver of sample " +
+                     std::to_string(i) + ", but it has " + std::to_string(K));
+}
 void AlgorithmHandle::compute_gradients(const vmfer_batch_t &b, float *g,
                                         uint32_t *driver) {
   check(grad_->compute(a_, &b, g, driver), "action gradients");
+  check_gradients(b.size, g, driver, "action gradients");
 }
 void AlgorithmHandle::update_actor_with_gradients(const vmfer_batch_t &b,
                                                   float *g, uint32_t *driver) {
   check(grad_->update_actor(a_, &b, g, driver),
         "update_actor (with gradients)");
+  check_gradients(b.size, g, driver, "update_actor (with gradients)");
 }
 
 std::vector<uint8_t> AlgorithmHandle::save() const {

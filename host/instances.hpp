@@ -144,10 +144,16 @@ class AlgorithmHandle {
   const vmfer_action_gradients_t *gradients() const { return grad_; }
   const Identity &who() const { return who_; }
 
+  /// Chooses actions and checks them: a non-finite action, or one outside
+  /// the action box by more than rounding (kActionSlack of the bound's
+  /// size), is a RunError naming the algorithm; actions within the slack
+  /// are clipped into the box.
   void act(uint32_t n, const float *obs, bool deterministic, float *action);
   void update_critic(const vmfer_batch_t &batch, float *td_error);
   bool actor_update_due();
   void update_actor(const vmfer_batch_t &batch);
+  /// The action-gradient extension's calls; the K x n x d gradients must be
+  /// finite and each driver < K, or RunError names the algorithm.
   void compute_gradients(const vmfer_batch_t &batch, float *grads,
                          uint32_t *driver);
   void update_actor_with_gradients(const vmfer_batch_t &batch, float *grads,
@@ -157,7 +163,11 @@ class AlgorithmHandle {
 
  private:
   void check(int32_t status, const char *call) const;
+  void check_gradients(uint32_t n, const float *grads, const uint32_t *driver,
+                       const char *call) const;
   Identity who_;
+  uint32_t action_dim_ = 0;
+  std::vector<float> low_, high_;
   const vmfer_algorithm_t *a_ = nullptr;
   const vmfer_algorithm_info_t *info_ = nullptr;
   const vmfer_action_gradients_t *grad_ = nullptr;
@@ -192,6 +202,10 @@ class SamplerHandle {
   const vmfer_sampler_t *s_ = nullptr;
   const vmfer_sampler_info_t *info_ = nullptr;
 };
+
+/// Relative tolerance of the action-box check (float rounding of a squashed
+/// policy): an action may exceed a bound by kActionSlack * max(1, |bound|).
+inline constexpr float kActionSlack = 1e-5f;
 
 /// "VMFER_ERROR_NOT_FINITE" etc.
 const char *status_name(int32_t status);

@@ -121,6 +121,11 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
     if (id != name) continue;
     std::printf("host table [%s]\n\n", name);
     print_params(schema->data(), uint32_t(schema->size()));
+    std::printf(
+        "\nThese defaults apply to every configuration, the built-in one "
+        "included;\nthe built-in default (vmfer train without CONFIG) sets "
+        "only the plugins:\nenv = pendulum, algorithm = td3, critic_sampler = "
+        "uniform,\nactor_sampler = vmf-uncertainty (configs/default.toml).\n");
     return 0;
   }
   PluginSet plugins;

@@ -20,6 +20,25 @@ Settings::Settings(const Config &c)
           std::min<uint64_t>(uint64_t(c.replay.integer("capacity")), steps)) {}
 
 Run::Run(const Config &c) : cfg(c), settings(c) {
+  // Configurations that would run and learn nothing are refused; doubtful
+  // ones are warned about (in log.txt too, once it opens).
+  if (settings.warmup >= settings.steps)
+    throw ConfigError(
+        "run.warmup_steps = " + std::to_string(settings.warmup) +
+        " is not below run.steps = " + std::to_string(settings.steps) +
+        ": the run would make no update; lower run.warmup_steps (for a "
+        "random-policy run use algorithm.plugin = \"random\")");
+  if (settings.capacity < settings.batch)
+    log.write(VMFER_LOG_WARNING, "",
+              "the replay holds " + std::to_string(settings.capacity) +
+                  " transitions, fewer than run.batch_size = " +
+                  std::to_string(settings.batch) +
+                  ": every batch repeats transitions");
+  if (settings.eval_every > settings.steps && settings.eval_episodes > 0)
+    log.write(VMFER_LOG_WARNING, "",
+              "run.eval_every = " + std::to_string(settings.eval_every) +
+                  " exceeds run.steps: the policy is evaluated only at the "
+                  "end");
   env = std::make_unique<EnvHandle>(*cfg.env.plugin, cfg.env.params, env_svc);
   eval_env =
       std::make_unique<EnvHandle>(*cfg.env.plugin, cfg.env.params, eval_svc);

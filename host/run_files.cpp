@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "errors.hpp"
+#include "loader.hpp"
 
 namespace fs = std::filesystem;
 
@@ -140,10 +141,32 @@ std::string config_text(const Config &cfg) {
       f << "#   " << p->section << " = " << p->plugin_id << " "
         << p->plugin->desc->version << " (" << p->plugin->library->path
         << ")\n";
+  // The table repeats the run: run.out is left to the next run (a new
+  // folder), and plugin_paths names the folder of every plugin the run used
+  // that is not built in (found through VMFER_PLUGIN_PATH, say).
+  toml::table t = cfg.to_toml();
+  if (toml::table *run = t["run"].as_table()) run->insert_or_assign("out", "");
+  toml::array *paths = t["plugin_paths"].as_array();
+  const std::string builtin =
+      fs::weakly_canonical(PluginSet::builtin_dir()).string();
+  for (const Part *p :
+       {&cfg.env, &cfg.algorithm, &cfg.critic_sampler, &cfg.actor_sampler}) {
+    if (!p->plugin || !paths) continue;
+    const std::string dir =
+        fs::weakly_canonical(
+            fs::absolute(p->plugin->library->path).parent_path())
+            .string();
+    if (dir == builtin) continue;
+    bool listed = false;
+    for (const auto &e : *paths)
+      if (const auto *v = e.as_string())
+        listed =
+            listed || v->get() == dir || v->get() == p->plugin->library->path;
+    if (!listed) paths->push_back(dir);
+  }
   f << "\n"
-    << toml::toml_formatter(cfg.to_toml(),
-                            toml::toml_formatter::default_flags |
-                                toml::format_flags::relaxed_float_precision)
+    << toml::toml_formatter(t, toml::toml_formatter::default_flags |
+                                   toml::format_flags::relaxed_float_precision)
     << "\n";
   return f.str();
 }

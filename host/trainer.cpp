@@ -144,6 +144,19 @@ std::string checkpoint_path(const std::string &dir) {
   return (fs::path(dir) / kCheckpointFile).string();
 }
 
+/// An existing non-empty folder is never written into.
+void refuse_used_folder(const std::string &dir) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_empty(dir, ec))
+    throw ConfigError(
+        "run folder " + dir +
+        " already exists and is not empty; choose another "
+        "--out (or run.out)" +
+        (fs::exists(fs::path(dir) / kCheckpointFile, ec)
+             ? ", or continue it with `vmfer train --resume " + dir + "`"
+             : ""));
+}
+
 // --- the trainer ----------------------------------------------------------
 
 class Trainer {
@@ -203,13 +216,8 @@ void Trainer::make_stages() {
 int Trainer::start() {
   // The folder is made only now that every instance exists; an existing
   // non-empty folder is never touched.
+  refuse_used_folder(dir_);
   std::error_code ec;
-  if (fs::exists(dir_, ec) && !fs::is_empty(dir_, ec))
-    throw ConfigError("run folder " + dir_ +
-                      " already exists and is not empty; choose another "
-                      "--out (or run.out), or continue it with "
-                      "`vmfer train --resume " +
-                      dir_ + "`");
   fs::create_directories(dir_, ec);
   if (ec)
     throw RunError(dir_ + ": cannot create the run folder: " + ec.message());
@@ -387,6 +395,7 @@ std::string run_folder(const Config &c, const std::string &out_override) {
 }
 
 int train(const Config &config, const std::string &run_dir) {
+  refuse_used_folder(run_dir);  // before the instances: fail fast
   Trainer t(config, run_dir);
   try {
     return t.start();

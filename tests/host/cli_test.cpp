@@ -443,3 +443,87 @@ TEST_CASE(
              Catch::Contains("actor_sampler 'vmf-rank' could not be created") &&
                  Catch::Contains("at least 2 critics (the algorithm has 1)"));
 }
+
+TEST_CASE("the host refuses actions outside the box, naming the algorithm",
+          "[cli][faults]") {
+  TempDir tmp;
+  const std::string cfg = write(tmp, "probe.toml", kProbeConfig);
+  SECTION("NaN") {
+    const Result r =
+        cli("train " + sh(cfg) +
+            " --set 'algorithm.bad_action=\"nan\"' --out " + sh(tmp / "nan"));
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Catch::Contains("algorithm 'probe-alg': act returned "
+                                      "action[0] = nan (not finite)"));
+    CHECK_THAT(slurp(tmp / "nan/log.txt"),
+               Catch::Contains("act returned action[0]"));
+  }
+  SECTION("1e30") {
+    const Result r =
+        cli("train " + sh(cfg) + " --set algorithm.bad_action=huge --out " +
+            sh(tmp / "huge"));
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Catch::Contains("algorithm 'probe-alg': act returned "
+                                      "action[0] = ") &&
+                          Catch::Contains("outside the action box [-1"));
+  }
+  SECTION("rounding past the bound is clipped") {
+    const Result r =
+        cli("train " + sh(cfg) + " --set algorithm.bad_action=rounding --out " +
+            sh(tmp / "rounding"));
+    CHECK(r.code == 0);
+  }
+}
+
+TEST_CASE(
+    "a configuration that cannot train is refused before the folder "
+    "exists",
+    "[cli][faults]") {
+  TempDir tmp;
+  const std::string out = tmp / "run";
+  const Result r = cli("train --set run.steps=200 --out " + sh(out), false);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("run.warmup_steps = 1000 is not below "
+                                    "run.steps = 200"));
+  CHECK_FALSE(fs::exists(out));
+  const Result w =
+      cli("train --set run.steps=300 --set run.warmup_steps=100 "
+          "--set replay.capacity=100 --set run.progress=off "
+          "--set run.batch_size=128 --out " +
+              sh(out),
+          false);
+  CHECK(w.code == 0);
+  CHECK_THAT(slurp(out + "/log.txt"),
+             Catch::Contains("warning: the replay holds 100 transitions, "
+                             "fewer than run.batch_size = 128"));
+}
+
+TEST_CASE("a run's config.toml repeats the run into a new folder",
+          "[cli][faults]") {
+  TempDir tmp;
+  const std::string cfg = write(tmp, "probe.toml", kProbeConfig);
+  // probe-env comes from VMFER_PLUGIN_PATH; --out overrides run.out.
+  const Result a =
+      cli("train " + sh(cfg) + " --set run.out=" + sh(tmp / "ignored") +
+          " --out " + sh(tmp / "a"));
+  REQUIRE(a.code == 0);
+  const std::string text = slurp(tmp / "a/config.toml");
+  CHECK_THAT(text, Catch::Contains("out = ''"));
+  CHECK_THAT(text, Catch::Contains(kTestPlugins));
+  // Without VMFER_PLUGIN_PATH, with the recorded out folder existing.
+  const Result b = cli(
+      "train " + sh(tmp / "a/config.toml") + " --out " + sh(tmp / "b"), false);
+  INFO(b.err);
+  REQUIRE(b.code == 0);
+  CHECK(slurp(tmp / "a/train.csv").size() > 0);
+  const auto ea = vmfer::test::read_csv(tmp / "a/eval.csv");
+  const auto eb = vmfer::test::read_csv(tmp / "b/eval.csv");
+  CHECK(ea.column("return_mean") == eb.column("return_mean"));
+}
+
+TEST_CASE("describe run says where defaults come from", "[cli]") {
+  const Result r = cli("describe run", false);
+  CHECK(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("checkpoint_every") &&
+                        Catch::Contains("apply to every configuration"));
+}

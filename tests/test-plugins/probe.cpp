@@ -60,12 +60,19 @@ class ProbeAlg final : public Algorithm {
             "1.0.0",
             "Validates every batch against probe-env's invariants (test "
             "double).",
-            {}};
+            {choice("bad_action", "none", {"none", "nan", "huge", "rounding"},
+                    "after warm-up, return NaN, 1e30 or 1 + 1e-7 (just "
+                    "outside the box) as the action")}};
   }
-  explicit ProbeAlg(const AlgorithmContext &c) : host_(c.host) {}
+  explicit ProbeAlg(const AlgorithmContext &c)
+      : host_(c.host), bad_(c.params.string("bad_action")) {}
   vmfer_algorithm_info_t info() const override { return {2, 1}; }
   void act(uint32_t n, const float *, bool, float *a) override {
-    for (uint32_t i = 0; i < n; ++i) a[i] = 0.5f;
+    float x = 0.5f;
+    if (bad_ == "nan") x = std::nanf("");
+    if (bad_ == "huge") x = 1e30f;
+    if (bad_ == "rounding") x = 1.0f + 1e-7f;
+    for (uint32_t i = 0; i < n; ++i) a[i] = x;
   }
   void update_critic(const vmfer_batch_t &b, float *td) override {
     double terminal = 0;
@@ -94,6 +101,7 @@ class ProbeAlg final : public Algorithm {
 
  private:
   Host host_;
+  std::string bad_;
 };
 
 /// probe-goal-env: a 1-D goal task. obs = [x], achieved goal = x, desired
