@@ -15,6 +15,8 @@ add_library(vmfer_host STATIC
   her.cpp
   check.cpp
   report.cpp
+  report_runs.cpp
+  report_svg.cpp
   sweep.cpp
   render.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp")

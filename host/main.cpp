@@ -2,7 +2,7 @@
 //
 //   vmfer train [CONFIG.toml] [--set table.key=value ...] [--out DIR]
 //   vmfer train --resume RUN_DIR
-//   vmfer report RUN_DIR ... [--out DIR]
+//   vmfer report RUN_DIR ... [--out DIR] [--last N]
 //   vmfer sweep SWEEP.toml [--jobs N] [--out DIR] [--dry-run]
 //   vmfer render RUN_DIR [--episodes N] [--out FILE]
 //   vmfer plugins [--path P ...]
@@ -173,8 +173,9 @@ int main(int argc, char **argv) {
       ->add_option("runs", report_opt.inputs,
                    "run folders, or folders that hold run folders")
       ->required();
-  report_cmd->add_option("--out", report_opt.out,
-                         "folder for report.md, report.csv and the figures");
+  report_cmd->add_option(
+      "--out", report_opt.out,
+      "folder for report.md, report.csv and the figures (default: report)");
   report_cmd->add_option("--last", report_opt.last,
                          "evaluations averaged for a run's final performance")
       ->capture_default_str();

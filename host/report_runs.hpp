@@ -1,0 +1,99 @@
+// Reading run folders for `vmfer report`: finding them, their configuration,
+// their state (status.toml, or log.txt for older runs) and their CSV files.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vmfer::host::report {
+
+/// A malformed CSV file; the message starts with "file:line: ".
+struct CsvError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// A numeric CSV file: one header row, then rows of numbers with as many
+/// cells as the header. An empty cell (or "nan") reads as NaN.
+struct Csv {
+  std::string path;
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  std::vector<std::size_t> lines;  ///< the file's line number of each row
+
+  /// Index of a column, or -1.
+  int column(const std::string &name) const;
+  /// The values of a column, top to bottom (empty if it is missing).
+  std::vector<double> values(const std::string &name) const;
+};
+
+/// Reads a CSV file; throws CsvError (file:line: what is wrong).
+Csv read_csv(const std::string &path);
+
+/// The run folders under the inputs: an input holding config.toml is a run
+/// folder, any other folder is searched recursively (a run folder's own
+/// subfolders are not). Sorted, each folder once. Throws ConfigError for a
+/// missing input or when no run folder is found.
+std::vector<std::string> find_run_folders(
+    const std::vector<std::string> &inputs);
+
+enum class State {
+  Finished,
+  Running,      ///< status.toml says running (or the process was killed)
+  Interrupted,  ///< stopped by SIGINT/SIGTERM
+  Failed,
+  Unfinished,  ///< no status.toml and no "finished after" in log.txt
+  Unreadable,  ///< status.toml, eval.csv missing or malformed
+  NoEvaluations,
+};
+
+const char *state_name(State s);
+
+struct Run {
+  std::string dir;
+  // From config.toml.
+  std::string task, algorithm, critic, actor;
+  int64_t seed = 0;
+  /// Every key of config.toml as "table.key" -> value in TOML syntax.
+  std::map<std::string, std::string> settings;
+  /// A few keys as numbers or text (NaN / "" when missing).
+  double setting_real(const std::string &key, double fallback) const;
+  std::string setting_text(const std::string &key) const;
+
+  State state = State::Unreadable;
+  std::string detail;  ///< why a run is not finished or not readable
+
+  Csv eval;
+  bool goal = false;  ///< eval.csv has success rates
+  Csv train;          ///< empty header when train.csv is missing or bad
+  std::string train_problem;
+};
+
+/// Reads a run folder. Throws ConfigError when config.toml is missing,
+/// unreadable or has no env/algorithm plugin; every other problem becomes
+/// the run's state and detail. eval.csv is read for finished runs only,
+/// train.csv for runs with evaluations.
+Run read_run(const std::string &dir);
+
+/// The rows of a shooting action log (instance,step,seed,a0,a1,reward).
+struct ActionLog {
+  std::string path;
+  struct Row {
+    double instance, step, a0, a1;
+  };
+  std::vector<Row> rows;
+};
+
+/// Finds the action log of a shooting run: `[env] action_log` (absolute, or
+/// relative to the run folder, then to the current folder), else
+/// `actions.csv` in the run folder. "" when there is none; `configured` gets
+/// the configured name when it was set but not found.
+std::string find_action_log(const Run &run, std::string &configured);
+
+/// Reads an action log; throws CsvError.
+ActionLog read_action_log(const std::string &path);
+
+}  // namespace vmfer::host::report
