@@ -285,7 +285,10 @@ std::vector<std::string> tick_labels(const std::vector<double> &ticks) {
   for (double t : ticks) {
     const double v = std::fabs(t) < step * 1e-9 ? 0.0 : t / scale;
     char buf[48];
-    std::snprintf(buf, sizeof buf, "%.*f%s", decimals, v, v == 0 ? "" : suffix);
+    if (v == 0)
+      std::snprintf(buf, sizeof buf, "0");
+    else
+      std::snprintf(buf, sizeof buf, "%.*f%s", decimals, v, suffix);
     out.push_back(buf);
   }
   return out;

@@ -632,6 +632,16 @@ TEST_CASE("names are escaped in every figure and a vMF critic sampler is found",
         "?");
   CHECK(svg::escape("\xed\xa0\x80") == "???");  // a UTF-16 surrogate
   CHECK(svg::escape("\u03ba\u00e9") == "\u03ba\u00e9");
+  // Tick labels: decimals as the step needs, k and M for large values.
+  using Labels = std::vector<std::string>;
+  CHECK(svg::tick_labels(svg::ticks(0, 1e6)) ==
+        Labels{"0", "0.2M", "0.4M", "0.6M", "0.8M", "1.0M"});
+  CHECK(svg::tick_labels(svg::ticks(0, 20000)) ==
+        Labels{"0", "5k", "10k", "15k", "20k"});
+  CHECK(svg::tick_labels(svg::ticks(-1500, -1400)) ==
+        Labels{"-1500", "-1480", "-1460", "-1440", "-1420", "-1400"});
+  CHECK(svg::tick_labels(svg::ticks(0, 1)) ==
+        Labels{"0", "0.2", "0.4", "0.6", "0.8", "1.0"});
   write(tmp.path / "x" / "t.svg",
         svg::line_chart(std::string("\x01<&\xff\xfe") + "\u03ba", "n\xc0", {},
                         {{"\x80", "#000", false}}));
