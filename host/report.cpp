@@ -503,18 +503,32 @@ void Report::vmf_figure(Task &t) {
   std::vector<svg::LegendEntry> legend;
   for (const Group &g : t.groups)
     for (const char *part : {"actor_sampler", "critic_sampler"}) {
+      // The seeds that logged the diagnostics (a run with a broken
+      // train.csv has a warning already and is left out of this figure).
       const std::string key = std::string(part) + "/kappa_mean";
-      bool all = true;
-      for (const Scored &r : g.runs) all = all && r.run->train.column(key) >= 0;
-      if (!all) continue;
-      svg::LegendEntry e{g.variant.label() + ": " + part, colors[g.variant],
-                         std::string(part) == "critic_sampler"};
+      std::vector<const Run *> with;
+      for (const Scored &r : g.runs)
+        if (r.run->train.column(key) >= 0) with.push_back(r.run);
+      if (with.empty()) continue;
+      for (const Scored &r : g.runs)
+        if (r.run->train.column(key) < 0 && r.run->train_problem.empty())
+          warnings.push_back(r.run->dir + "/train.csv: no column " + key +
+                             " (other seeds of " + t.name + " " +
+                             g.variant.label() +
+                             " have it); left out of the vMF diagnostics");
+      const std::size_t n = with.size();
+      std::string seeds = std::to_string(n);
+      if (n < g.runs.size()) seeds += " of " + std::to_string(g.runs.size());
+      svg::LegendEntry e{
+          g.variant.label() + ": " + part + " (" + seeds +
+              (n == 1 && n == g.runs.size() ? " seed)" : " seeds)"),
+          colors[g.variant], std::string(part) == "critic_sampler"};
       for (std::size_t i = 0; i < panels.size(); ++i) {
         std::vector<std::pair<std::vector<double>, std::vector<double>>> in;
-        for (const Scored &r : g.runs)
-          in.emplace_back(r.run->train.values("step"),
-                          r.run->train.values(std::string(part) + "/" +
-                                              kMetrics[i].metric));
+        for (const Run *r : with)
+          in.emplace_back(
+              r->train.values("step"),
+              r->train.values(std::string(part) + "/" + kMetrics[i].metric));
         const Curve c = aggregate(in, true);
         svg::Series s{e.label, e.color, e.dashed, c.x, c.mean, c.lo, c.hi};
         panels[i].series.push_back(std::move(s));

@@ -139,8 +139,9 @@ Csv read_csv(const std::string &path) {
     const std::vector<std::string> cells = split(line);
     if (cells.size() != csv.header.size())
       throw CsvError(path + ":" + std::to_string(number) + ": " +
-                     std::to_string(cells.size()) + " cells, the header has " +
-                     std::to_string(csv.header.size()));
+                     std::to_string(cells.size()) +
+                     (cells.size() == 1 ? " cell" : " cells") +
+                     ", the header has " + std::to_string(csv.header.size()));
     std::vector<double> row(cells.size());
     for (std::size_t c = 0; c < cells.size(); ++c)
       if (const char *wrong = parse_number(cells[c], row[c]); *wrong)

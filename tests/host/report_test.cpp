@@ -121,18 +121,25 @@ void make_run(const fs::path &dir, const Spec &s) {
           "state = \"" + s.status + "\"\nstep = 7000\nsteps = 7000\n");
 }
 
-/// report.csv as rows of named string cells (the fixture needs no quoting).
+/// report.csv as rows of named string cells.
 std::vector<std::map<std::string, std::string>> read_report(
     const std::string &file) {
   std::ifstream f(file);
   std::vector<std::map<std::string, std::string>> rows;
   std::string line;
-  auto cells = [](const std::string &l) {
-    std::vector<std::string> out;
-    std::stringstream s(l);
-    std::string c;
-    while (std::getline(s, c, ',')) out.push_back(c);
-    if (!l.empty() && l.back() == ',') out.emplace_back();
+  auto cells = [](const std::string &l) {  // RFC 4180 quoting, one line
+    std::vector<std::string> out(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      if (quoted && l[i] == '"' && i + 1 < l.size() && l[i + 1] == '"')
+        out.back() += l[++i];
+      else if (l[i] == '"')
+        quoted = !quoted;
+      else if (l[i] == ',' && !quoted)
+        out.emplace_back();
+      else
+        out.back() += l[i];
+    }
     return out;
   };
   std::getline(f, line);
@@ -611,6 +618,9 @@ TEST_CASE("names are escaped in every figure and a vMF critic sampler is found",
   make_run(tmp.path / "runs" / "a", s);
   s.seed = 1;
   make_run(tmp.path / "runs" / "b", s);
+  s.seed = 2;  // a broken train.csv: out of the diagnostics, still pooled
+  make_run(tmp.path / "runs" / "c", s);
+  write(tmp.path / "runs" / "c" / "train.csv", "step,x\n1000\n");
   const std::string out = tmp / "rep";
   const Result r = report(sh(tmp / "runs") + " --out " + sh(out));
   INFO(r.out << r.err);
@@ -619,6 +629,14 @@ TEST_CASE("names are escaped in every figure and a vMF critic sampler is found",
   REQUIRE(svgs.size() == 2);
   CHECK(count(svgs, "curves-t__x___.svg", "curve") == 1);
   CHECK(count(svgs, "vmf-t__x___.svg", "curve") == 3);
+  CHECK(count(svgs, "vmf-t__x___.svg", "band") == 3);
+  CHECK(slurp(out + "/vmf-t__x___.svg")
+            .find("vmf-rank / same: critic_sampler (2 of 3 seeds)") !=
+        std::string::npos);
+  CHECK(r.out.find("c/train.csv:2: 1 cell, the header has 2") !=
+        std::string::npos);
+  CHECK(find(read_report(out + "/report.csv"), "t&<x>\"'", "same", "vmf-rank")
+            .at("seeds") == "3");
   // A markdown table cell keeps its '|' escaped.
   CHECK(slurp(out + "/report.md").find("alg\\|\u03ba") != std::string::npos);
 
