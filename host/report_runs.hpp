@@ -59,7 +59,8 @@ struct Run {
   int64_t seed = 0;
   /// Every key of config.toml as "table.key" -> value in TOML syntax.
   std::map<std::string, std::string> settings;
-  /// A few keys as numbers or text (NaN / "" when missing).
+  /// A setting as a number (fallback when missing or not a number), or as
+  /// text ("" when missing).
   double setting_real(const std::string &key, double fallback) const;
   std::string setting_text(const std::string &key) const;
 
