@@ -12,6 +12,7 @@ add_library(vmfer_host STATIC
   instances.cpp
   replay.cpp
   seeds.cpp
+  guard.cpp
   checkpoint.cpp
   run_files.cpp
   run.cpp

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "errors.hpp"
+#include "guard.hpp"
 #include "streams.hpp"
 
 namespace vmfer::host {
@@ -59,7 +60,10 @@ void Services::report(const char *name, std::size_t n, double value) {
 }
 
 Log::~Log() {
-  if (file_) std::fclose(file_);
+  if (file_) {
+    set_fault_log_fd(-1);
+    std::fclose(file_);
+  }
 }
 
 void Log::open(const std::string &path) {
@@ -67,6 +71,7 @@ void Log::open(const std::string &path) {
   if (!file_)
     throw RunError(
         path + ": cannot open the log for writing: " + std::strerror(errno));
+  set_fault_log_fd(fileno(file_));
   for (const auto &line : pending_) std::fprintf(file_, "%s\n", line.c_str());
   pending_.clear();
   std::fflush(file_);
@@ -95,8 +100,9 @@ void Log::write(int32_t level, const std::string &part,
 }
 
 void Log::write_file(int32_t level, const std::string &msg) {
-  to_file(std::string(level >= VMFER_LOG_ERROR ? "error" : "info") + ": " +
-          msg);
+  static const char *const names[] = {"debug", "info", "warning", "error"};
+  to_file(std::string((level >= 0 && level <= 3) ? names[level] : "info") +
+          ": " + msg);
 }
 
 namespace {
@@ -182,6 +188,7 @@ void require_members(const Identity &who,
 
 template <class Create>
 void create_or_throw(const Identity &who, Create &&create) {
+  const InCall in_call(who, "create");
   char error[VMFER_ERROR_BUFFER_SIZE] = {0};
   const int32_t status = create(error, static_cast<uint32_t>(sizeof error));
   error[sizeof error - 1] = '\0';
@@ -194,6 +201,7 @@ void create_or_throw(const Identity &who, Create &&create) {
 /// save() of any instance kind into memory.
 template <class T>
 std::vector<uint8_t> save_state(const Identity &who, const T *t) {
+  const InCall in_call(who, "save");
   MemoryOStream out;
   const int32_t st = t->save(t, out.c());
   if (st == VMFER_ERROR_UNSUPPORTED)
@@ -206,6 +214,7 @@ std::vector<uint8_t> save_state(const Identity &who, const T *t) {
 template <class T>
 void load_state(const Identity &who, const T *t,
                 const std::vector<uint8_t> &state) {
+  const InCall in_call(who, "load");
   MemoryIStream in(state);
   const int32_t st = t->load(t, in.c());
   if (st != VMFER_OK)
@@ -282,6 +291,7 @@ EnvHandle::EnvHandle(const Plugin &p, const ResolvedParams &params,
 }
 
 EnvHandle::~EnvHandle() {
+  const InCall in_call(who_, "destroy");
   if (e_) e_->destroy(e_);
 }
 
@@ -290,6 +300,7 @@ void EnvHandle::check(int32_t status, const char *call) const {
 }
 
 void EnvHandle::reset(uint64_t seed, float *obs) {
+  const InCall in_call(who_, "reset");
   check(e_->reset(e_, seed, obs), "reset");
   for (uint32_t i = 0; i < spec_->obs_dim; ++i)
     if (!std::isfinite(obs[i]))
@@ -299,17 +310,20 @@ void EnvHandle::reset(uint64_t seed, float *obs) {
 }
 
 vmfer_step_result_t EnvHandle::step(const float *action, float *obs) {
+  const InCall in_call(who_, "step");
   vmfer_step_result_t r{};
   check(e_->step(e_, action, obs, &r), "step");
   return r;
 }
 
 void EnvHandle::goals(float *achieved, float *desired) {
+  const InCall in_call(who_, "goals");
   check(goal_->goals(e_, achieved, desired), "goals");
 }
 
 void EnvHandle::compute_reward(uint32_t n, const float *achieved,
                                const float *desired, float *reward) {
+  const InCall in_call(who_, "compute_reward");
   const int32_t st = goal_->compute_reward(e_, n, achieved, desired, reward);
   if (st != VMFER_OK)
     throw RunError(who_.name() + ": compute_reward failed (" + status_name(st) +
@@ -321,6 +335,7 @@ void EnvHandle::compute_reward(uint32_t n, const float *achieved,
 
 void EnvHandle::is_success(uint32_t n, const float *achieved,
                            const float *desired, float *success) {
+  const InCall in_call(who_, "is_success");
   const int32_t st = goal_->is_success(e_, n, achieved, desired, success);
   if (st != VMFER_OK)
     throw RunError(who_.name() + ": is_success failed (" + status_name(st) +
@@ -380,6 +395,7 @@ AlgorithmHandle::AlgorithmHandle(const Plugin &p, const ResolvedParams &params,
 }
 
 AlgorithmHandle::~AlgorithmHandle() {
+  const InCall in_call(who_, "destroy");
   if (a_) a_->destroy(a_);
 }
 
@@ -389,6 +405,7 @@ void AlgorithmHandle::check(int32_t status, const char *call) const {
 
 void AlgorithmHandle::act(uint32_t n, const float *obs, bool deterministic,
                           float *action) {
+  const InCall in_call(who_, "act");
   check(a_->act(a_, n, obs, deterministic ? 1 : 0, action), "act");
   for (uint32_t i = 0; i < n; ++i)
     for (uint32_t j = 0; j < action_dim_; ++j) {
@@ -411,12 +428,15 @@ void AlgorithmHandle::act(uint32_t n, const float *obs, bool deterministic,
     }
 }
 void AlgorithmHandle::update_critic(const vmfer_batch_t &b, float *td) {
+  const InCall in_call(who_, "update_critic");
   check(a_->update_critic(a_, &b, td), "update_critic");
 }
 bool AlgorithmHandle::actor_update_due() {
+  const InCall in_call(who_, "actor_update_due");
   return a_->actor_update_due(a_) == 1;
 }
 void AlgorithmHandle::update_actor(const vmfer_batch_t &b) {
+  const InCall in_call(who_, "update_actor");
   check(a_->update_actor(a_, &b), "update_actor");
 }
 void AlgorithmHandle::check_gradients(uint32_t n, const float *g,
@@ -441,13 +461,19 @@ void AlgorithmHandle::check_gradients(uint32_t n, const float *g,
 }
 void AlgorithmHandle::compute_gradients(const vmfer_batch_t &b, float *g,
                                         uint32_t *driver) {
-  check(grad_->compute(a_, &b, g, driver), "action gradients");
+  {
+    const InCall in_call(who_, "action gradients");
+    check(grad_->compute(a_, &b, g, driver), "action gradients");
+  }
   check_gradients(b.size, g, driver, "action gradients");
 }
 void AlgorithmHandle::update_actor_with_gradients(const vmfer_batch_t &b,
                                                   float *g, uint32_t *driver) {
-  check(grad_->update_actor(a_, &b, g, driver),
-        "update_actor (with gradients)");
+  {
+    const InCall in_call(who_, "update_actor (with gradients)");
+    check(grad_->update_actor(a_, &b, g, driver),
+          "update_actor (with gradients)");
+  }
   check_gradients(b.size, g, driver, "update_actor (with gradients)");
 }
 
@@ -494,6 +520,7 @@ SamplerHandle::SamplerHandle(const Plugin &p, const ResolvedParams &params,
 }
 
 SamplerHandle::~SamplerHandle() {
+  const InCall in_call(who_, "destroy");
   if (s_) s_->destroy(s_);
 }
 
@@ -503,11 +530,13 @@ void SamplerHandle::check(int32_t status, const char *call) const {
 
 void SamplerHandle::insert(uint32_t n, const uint64_t *slot,
                            const uint64_t *generation) {
+  const InCall in_call(who_, "insert");
   check(s_->insert(s_, n, slot, generation), "insert");
 }
 
 void SamplerHandle::sample(uint32_t n, double progress, uint64_t *slot,
                            float *weight) {
+  const InCall in_call(who_, "sample");
   check(s_->sample(s_, n, progress, slot, weight), "sample");
   for (uint32_t i = 0; i < n; ++i) {
     if (slot[i] >= capacity_)
@@ -521,6 +550,7 @@ void SamplerHandle::sample(uint32_t n, double progress, uint64_t *slot,
 }
 
 void SamplerHandle::update(const vmfer_feedback_t &feedback) {
+  const InCall in_call(who_, "update");
   check(s_->update(s_, &feedback), "update");
 }
 

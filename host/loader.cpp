@@ -1,19 +1,37 @@
 #include "loader.hpp"
 
 #include <dlfcn.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <set>
+#include <sstream>
 #include <system_error>
 
 namespace fs = std::filesystem;
 
 namespace vmfer::host {
+
+namespace {
+/// Seconds a library may take to load in its probe process:
+/// VMFER_LOAD_TIMEOUT, default 20.
+int probe_seconds() {
+  const char *v = std::getenv("VMFER_LOAD_TIMEOUT");
+  const int s = v ? std::atoi(v) : 0;
+  return s > 0 ? s : 20;
+}
+}  // namespace
 
 const char *kind_name(Kind kind) {
   switch (kind) {
@@ -249,6 +267,112 @@ void PluginSet::add_path(const std::string &path) {
   }
 }
 
+void PluginSet::stage(const char *what) const {
+  if (!probing_) return;
+  std::printf("stage %s\n", what);
+  std::fflush(stdout);
+}
+
+int PluginSet::probe_main(const std::string &path) {
+  PluginSet set;
+  set.probing_ = true;
+  set.load_file(path);
+  for (const auto &r : set.refusals_) {
+    const std::string line = r.substr(r.find(": ") + 2);
+    std::printf("refused %s\n", line.c_str());
+  }
+  for (const auto &p : set.plugins_)
+    std::printf("id %s %s\n", kind_name(p.kind), p.id.c_str());
+  std::printf("done\n");
+  std::fflush(stdout);
+  std::_Exit(0);  // no deinit, no destructors: the process is thrown away
+}
+
+std::string PluginSet::probe(const std::string &path) const {
+  int fds[2];
+  if (pipe(fds) != 0) return "";  // cannot probe: load as before
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    return "";
+  }
+  if (pid == 0) {
+    dup2(fds[1], STDOUT_FILENO);
+    close(fds[0]);
+    close(fds[1]);
+    const int null = open("/dev/null", O_WRONLY);
+    if (null >= 0) dup2(null, STDERR_FILENO);
+    // Under AddressSanitizer, let a crash end the probe by its signal.
+    const char *asan = std::getenv("ASAN_OPTIONS");
+    const std::string opts =
+        std::string(asan ? asan : "") +
+        ":handle_segv=0:handle_sigbus=0:handle_sigfpe=0:handle_sigill=0";
+    setenv("ASAN_OPTIONS", opts.c_str(), 1);
+    const std::string exe = fs::read_symlink("/proc/self/exe").string();
+    execl(exe.c_str(), exe.c_str(), "__probe-library", path.c_str(),
+          static_cast<char *>(nullptr));
+    _exit(127);
+  }
+  close(fds[1]);
+  std::string out;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(probe_seconds());
+  bool hung = false;
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+                          deadline - std::chrono::steady_clock::now())
+                          .count();
+    if (left <= 0) {
+      hung = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    if (poll(&p, 1, int(left)) <= 0) continue;
+    char buf[4096];
+    const ssize_t n = read(fds[0], buf, sizeof buf);
+    if (n <= 0) break;
+    out.append(buf, std::size_t(n));
+  }
+  close(fds[0]);
+  if (hung) kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+
+  std::string last_stage = "dlopen", why;
+  std::vector<std::string> ids;
+  bool done = false;
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("stage ", 0) == 0) last_stage = line.substr(6);
+    if (line.rfind("refused ", 0) == 0 && why.empty()) why = line.substr(8);
+    if (line.rfind("id ", 0) == 0) ids.push_back(line.substr(3));  // kind id
+    if (line == "done") done = true;
+  }
+  if (hung)
+    return "hung for " + std::to_string(probe_seconds()) + " s in " +
+           last_stage + " (probed in a child process; not loaded)";
+  if (WIFSIGNALED(status))
+    return std::string("crashed with signal ") +
+           std::to_string(WTERMSIG(status)) + " (" +
+           strsignal(WTERMSIG(status)) + ") in " + last_stage +
+           " (probed in a child process; not loaded)";
+  if (!done)
+    return "exited in " + last_stage +
+           " (probed in a child process; not "
+           "loaded)";
+  if (!why.empty()) return why;
+  for (const auto &kind_id : ids) {
+    const std::string id = kind_id.substr(kind_id.find(' ') + 1);
+    for (const auto &q : plugins_)
+      if (q.id == id)
+        return kind_id.substr(0, kind_id.find(' ')) + " '" + id +
+               "' is also offered by " + q.library->path +
+               ", which comes first (ids must be unique); not loaded";
+  }
+  return "";
+}
+
 void PluginSet::load_file(const std::string &path_in) {
   std::error_code ec;
   const std::string path =
@@ -260,6 +384,18 @@ void PluginSet::load_file(const std::string &path_in) {
   auto refuse = [&](const std::string &why) {
     refusals_.push_back(path + ": " + why);
   };
+  if (!probing_) {
+    const std::string builtin = builtin_dir();
+    const bool is_builtin =
+        !builtin.empty() &&
+        fs::weakly_canonical(fs::path(path).parent_path(), ec) ==
+            fs::weakly_canonical(builtin, ec);
+    if (!is_builtin) {
+      const std::string why = probe(path);
+      if (!why.empty()) return refuse(why);
+    }
+  }
+  stage("dlopen");
 
   auto lib = std::make_unique<Library>();
   lib->path = path;
@@ -291,6 +427,7 @@ void PluginSet::load_file(const std::string &path_in) {
     return refuse("entry has a NULL init, deinit or get_factory");
 
   char error[VMFER_ERROR_BUFFER_SIZE] = {0};
+  stage("init");
   const int32_t st = lib->entry->init(path.c_str(), error, sizeof error);
   if (st != VMFER_OK) {
     error[sizeof error - 1] = '\0';
@@ -309,11 +446,13 @@ void PluginSet::load_file(const std::string &path_in) {
        {KindInfo{Kind::Env, VMFER_ENV_FACTORY_ID},
         KindInfo{Kind::Algorithm, VMFER_ALGORITHM_FACTORY_ID},
         KindInfo{Kind::Sampler, VMFER_SAMPLER_FACTORY_ID}}) {
+    stage(("get_factory(\"" + std::string(k.factory_id) + "\")").c_str());
     const void *factory = lib->entry->get_factory(k.factory_id);
     if (!factory) continue;
     if (!factory_complete(k.kind, factory))
       return refuse(std::string(k.factory_id) +
                     " factory has a NULL count, descriptor or create");
+    stage((std::string(k.factory_id) + " count and descriptors").c_str());
     const uint32_t count = factory_count(k.kind, factory);
     if (count > 4096)
       return refuse(std::string(k.factory_id) + " factory reports " +

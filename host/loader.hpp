@@ -5,7 +5,12 @@
 // required function pointer, every descriptor string (present, bounded,
 // well-formed), every parameter schema, and unique ids across libraries.
 // A library that fails is refused with a message naming its file and the
-// reason; the others still load.
+// reason; the others still load. Libraries outside the built-in folder are
+// first loaded in a child process (probe()): one that crashes or hangs while
+// it loads, or whose ids clash with plugins already loaded, is refused
+// without running any of its code in the host. Precedence: the built-in
+// folder, then plugin_paths, then VMFER_PLUGIN_PATH; the first library to
+// offer an id keeps it.
 #pragma once
 
 #include <memory>
@@ -62,8 +67,19 @@ class PluginSet {
   /// The folder of built-in plugins, relative to the running executable.
   static std::string builtin_dir();
 
+  /// The body of `vmfer __probe-library PATH`: loads one library in this
+  /// (throw-away) process and prints what a probe reports. Returns 0.
+  static int probe_main(const std::string &path);
+
  private:
   void load_file(const std::string &path);
+  /// Loads a library in a child process first, so that one that crashes or
+  /// hangs in its constructors, init or get_factory, or whose ids clash, is
+  /// refused without ever running in this process. "" when it may load.
+  std::string probe(const std::string &path) const;
+  /// Reports the loading stage (probe processes only).
+  void stage(const char *what) const;
+  bool probing_ = false;
   std::vector<std::unique_ptr<Library>> libraries_;
   std::vector<Plugin> plugins_;
   std::vector<std::string> refusals_;

@@ -24,6 +24,7 @@
 #include "check.hpp"
 #include "config.hpp"
 #include "errors.hpp"
+#include "guard.hpp"
 #include "loader.hpp"
 #include "params.hpp"
 #include "render.hpp"
@@ -59,14 +60,14 @@ int cmd_train(const std::optional<std::string> &config_path,
     plugins.discover(plugin_paths(doc));
     print_refusals(plugins);
     check_resumable(resume_dir, plugins);
-    return resume(resolve(doc, plugins), resume_dir);
+    return resume(resolve(doc, plugins), resume_dir, plugins.refusals());
   }
   const Document doc = load_document(config_path, sets);
   PluginSet plugins;
   plugins.discover(plugin_paths(doc));
   print_refusals(plugins);
   const Config config = resolve(doc, plugins);
-  return train(config, run_folder(config, out));
+  return train(config, run_folder(config, out), plugins.refusals());
 }
 
 /// Folders stand for the *.so files in them (sorted).
@@ -151,6 +152,10 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  // The loader's probe process (loader.hpp): not a user command.
+  if (argc == 3 && std::string(argv[1]) == "__probe-library")
+    return PluginSet::probe_main(argv[2]);
+  install_fatal_signal_handlers();
   CLI::App app{
       "vmfer: reinforcement-learning trainer with plugin algorithms, "
       "environments and replay samplers (vMFER)"};
@@ -202,8 +207,9 @@ int main(int argc, char **argv) {
   report_cmd->add_option(
       "--out", report_opt.out,
       "folder for report.md, report.csv and the figures (default: report)");
-  report_cmd->add_option("--last", report_opt.last,
-                         "evaluations averaged for a run's final performance")
+  report_cmd
+      ->add_option("--last", report_opt.last,
+                   "evaluations averaged for a run's final performance")
       ->capture_default_str();
 
   SweepOptions sweep_opt;

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "errors.hpp"
+#include "guard.hpp"
 #include "run_files.hpp"
 #include "stages.hpp"
 
@@ -30,10 +31,9 @@ std::atomic<bool> g_interrupted{false};
 
 extern "C" void on_signal(int) {
   if (g_interrupted.exchange(true)) {
-    static const char msg[] =
-        "\nvmfer: second interrupt: exiting at once, without a checkpoint\n";
-    const ssize_t ignored = ::write(STDERR_FILENO, msg, sizeof msg - 1);
-    (void)ignored;
+    report_current_call(
+        "\nvmfer: second interrupt: exiting at once, without a checkpoint, "
+        "while");
     _exit(130);
   }
 }
@@ -169,6 +169,11 @@ class Trainer {
   int resume(const CheckpointReader &ck);
   /// Records a failure in log.txt and status.toml.
   void fail(const std::string &what);
+  /// Records the loader's refusals in log.txt.
+  void note_refusals(const std::vector<std::string> &refusals) {
+    for (const auto &r : refusals)
+      run_.log.write_file(VMFER_LOG_WARNING, "refused " + r);
+  }
 
  private:
   void make_stages();
@@ -394,9 +399,11 @@ std::string run_folder(const Config &c, const std::string &out_override) {
   return dir;
 }
 
-int train(const Config &config, const std::string &run_dir) {
+int train(const Config &config, const std::string &run_dir,
+          const std::vector<std::string> &refusals) {
   refuse_used_folder(run_dir);  // before the instances: fail fast
   Trainer t(config, run_dir);
+  t.note_refusals(refusals);
   try {
     return t.start();
   } catch (const std::exception &e) {
@@ -435,7 +442,8 @@ void check_resumable(const std::string &run_dir, const PluginSet &plugins) {
     }
 }
 
-int resume(const Config &config, const std::string &run_dir) {
+int resume(const Config &config, const std::string &run_dir,
+           const std::vector<std::string> &refusals) {
   const CheckpointReader ck(checkpoint_path(run_dir));
   const toml::table was = parse_section(ck, "config");
   const std::string diff = config_differences(was, config.to_toml());
@@ -445,6 +453,7 @@ int resume(const Config &config, const std::string &run_dir) {
                       "checkpoint was written with: " +
                       diff);
   Trainer t(config, run_dir);
+  t.note_refusals(refusals);
   try {
     return t.resume(ck);
   } catch (const ConfigError &) {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "config.hpp"
 #include "loader.hpp"
@@ -22,7 +23,9 @@ std::string run_folder(const Config &config, const std::string &out_override);
 /// Every plugin instance is created and checked before the folder is made.
 /// Returns the exit code (0, or 130 when interrupted). Throws ConfigError /
 /// RunError.
-int train(const Config &config, const std::string &run_dir);
+/// `refusals` (the loader's, already shown on stderr) go into log.txt.
+int train(const Config &config, const std::string &run_dir,
+          const std::vector<std::string> &refusals = {});
 
 /// Checks, before the configuration is resolved, that the checkpoint of
 /// run_dir is intact and that every plugin it was written with is found
@@ -33,6 +36,7 @@ void check_resumable(const std::string &run_dir, const PluginSet &plugins);
 /// configuration (its config.toml, with any --set overrides) and must equal
 /// the one the checkpoint was written with, except for run.out and
 /// run.progress; otherwise ConfigError lists the keys that differ.
-int resume(const Config &config, const std::string &run_dir);
+int resume(const Config &config, const std::string &run_dir,
+           const std::vector<std::string> &refusals = {});
 
 }  // namespace vmfer::host

@@ -527,3 +527,54 @@ TEST_CASE("describe run says where defaults come from", "[cli]") {
   CHECK_THAT(r.out, Catch::Contains("checkpoint_every") &&
                         Catch::Contains("apply to every configuration"));
 }
+
+TEST_CASE(
+    "a library that crashes or hangs while it loads is refused and "
+    "every command goes on",
+    "[cli][faults]") {
+  const Result r = cli("plugins");
+  CHECK(r.code == 0);
+  CHECK_THAT(r.err, Catch::Contains("broken-crash-init.so: crashed with "
+                                    "signal 11 (Segmentation fault) in init"));
+  CHECK_THAT(r.err,
+             Catch::Contains("broken-crash-factory.so: crashed with signal "
+                             "11 (Segmentation fault) in get_factory"));
+  CHECK_THAT(r.err, Catch::Contains("duplicate-pendulum.so: env 'pendulum' "
+                                    "is also offered by") &&
+                        Catch::Contains("not loaded"));
+  CHECK_THAT(r.out, Catch::Contains("probe-env") && Catch::Contains("td3"));
+
+  const Result hang =
+      run("VMFER_LOAD_TIMEOUT=1 VMFER_PLUGIN_PATH=" +
+          sh(kTestPlugins + "/hanging") + " " + sh(kExe) + " plugins");
+  CHECK(hang.code == 0);
+  CHECK_THAT(hang.err,
+             Catch::Contains("broken-hang-init.so: hung for 1 s in init"));
+
+  TempDir tmp;
+  const Result t =
+      cli("train --set run.steps=1200 --set run.progress=off --out " +
+          sh(tmp / "run"));
+  CHECK(t.code == 0);
+  // Every refusal is in the run's log too.
+  CHECK_THAT(
+      slurp(tmp / "run/log.txt"),
+      Catch::Contains("refused") && Catch::Contains("broken-crash-init.so"));
+}
+
+TEST_CASE(
+    "a plugin that crashes is named, with its library and call, on "
+    "stderr and in log.txt",
+    "[cli][faults]") {
+  TempDir tmp;
+  const Result r =
+      cli("train --set env.plugin=broken-crash --set run.progress=off "
+          "--out " +
+          sh(tmp / "run"));
+  CHECK(r.code != 0);
+  CHECK(r.code != 1);
+  const std::string want = "SIGSEGV in env 'broken-crash' (" + kTestPlugins +
+                           "/broken-crash.so), call step";
+  CHECK_THAT(r.err, Catch::Contains(want));
+  CHECK_THAT(slurp(tmp / "run/log.txt"), Catch::Contains(want));
+}

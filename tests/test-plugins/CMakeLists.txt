@@ -3,7 +3,8 @@
 # flaw; probe.cpp is a valid SDK plugin that checks the training loop.
 set(out "${CMAKE_BINARY_DIR}/tests/test-plugins")
 set(test_plugins)
-foreach(flaw NO_ENTRY MAJOR MINOR NULL_FACTORY_FN INIT BAD_ID CREATE NULL_STEP NAN_OBS CRASH)
+foreach(flaw NO_ENTRY MAJOR MINOR NULL_FACTORY_FN INIT BAD_ID CREATE NULL_STEP NAN_OBS CRASH
+             CRASH_INIT CRASH_FACTORY HANG_INIT)
   string(TOLOWER "${flaw}" lower)
   string(REPLACE "_" "-" name "broken-${lower}")
   add_library(${name} MODULE broken.c)
@@ -11,8 +12,14 @@ foreach(flaw NO_ENTRY MAJOR MINOR NULL_FACTORY_FN INIT BAD_ID CREATE NULL_STEP N
   target_compile_definitions(${name} PRIVATE BROKEN_${flaw} ENV_ID="${name}")
   # Each flaw leaves parts of the valid plugin unused.
   target_compile_options(${name} PRIVATE -Wno-unused-function -Wno-unused-const-variable)
+  # A library that hangs gets a folder of its own, so that only the tests
+  # that want it wait for the loader's time-out.
+  set(dir "${out}")
+  if(flaw STREQUAL "HANG_INIT")
+    set(dir "${out}/hanging")
+  endif()
   set_target_properties(${name} PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden
-    LIBRARY_OUTPUT_DIRECTORY "${out}")
+    LIBRARY_OUTPUT_DIRECTORY "${dir}")
   list(APPEND test_plugins ${name})
 endforeach()
 # A valid library whose id duplicates the built-in "pendulum".

@@ -3,6 +3,7 @@
  * the tests also show that plain C plugins work. */
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <vmfer/vmfer.h>
 
@@ -124,6 +125,14 @@ static const vmfer_env_factory_t g_factory = {f_count, f_desc, f_create};
 
 static int32_t e_init(const char *path, char *error, uint32_t error_size) {
   (void)path;
+#if defined(BROKEN_CRASH_INIT)
+  {
+    volatile int *null = NULL;
+    *null = 1; /* a library that crashes while it initialises */
+  }
+#elif defined(BROKEN_HANG_INIT)
+  for (;;) pause(); /* a library that never returns from init */
+#endif
 #ifdef BROKEN_INIT
   snprintf(error, error_size, "licence file not found");
   return VMFER_ERROR_IO;
@@ -135,6 +144,10 @@ static int32_t e_init(const char *path, char *error, uint32_t error_size) {
 }
 static void e_deinit(void) {}
 static const void *e_get_factory(const char *id) {
+#ifdef BROKEN_CRASH_FACTORY
+  volatile int *null = NULL;
+  *null = 1; /* a library that crashes when asked for a factory */
+#endif
   return strcmp(id, VMFER_ENV_FACTORY_ID) == 0 ? &g_factory : NULL;
 }
 
