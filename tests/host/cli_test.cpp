@@ -578,3 +578,21 @@ TEST_CASE(
   CHECK_THAT(r.err, Catch::Contains(want));
   CHECK_THAT(slurp(tmp / "run/log.txt"), Catch::Contains(want));
 }
+
+TEST_CASE("a second Ctrl-C ends a run stuck in a plugin call, naming it",
+          "[cli][faults]") {
+  TempDir tmp;
+  const std::string err = tmp / "err";
+  // The shell starts vmfer, interrupts it twice while step() hangs.
+  const Result r = run(
+      "VMFER_PLUGIN_PATH=" + sh(kTestPlugins) + " " + sh(kExe) +
+      " train --set env.plugin=broken-hang-step --set run.progress=off --out " +
+      sh(tmp / "run") + " 2>" + sh(err) + " & pid=$!; while [ ! -f " +
+      sh(tmp / "run/status.toml") + " ]; do sleep 0.05; done; sleep 0.5; " +
+      "kill -INT $pid; sleep 0.3; kill -INT $pid; wait $pid; echo code=$?");
+  CHECK_THAT(r.out, Catch::Contains("code=130"));
+  CHECK_THAT(slurp(err),
+             Catch::Contains("second interrupt") &&
+                 Catch::Contains("in env 'broken-hang-step' (") &&
+                 Catch::Contains("broken-hang-step.so), call step"));
+}

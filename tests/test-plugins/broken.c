@@ -40,6 +40,10 @@ static int32_t env_step(const vmfer_env_t *self, const float *action,
   (void)action;
   g_state.t++;
   obs[0] = (float)g_state.t;
+#ifdef BROKEN_HANG_STEP
+  if (g_state.t == 2)
+    for (;;) pause(); /* a step that never returns */
+#endif
 #ifdef BROKEN_CRASH
   if (g_state.t == 2) {
     volatile int *null = NULL;
