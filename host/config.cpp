@@ -73,7 +73,10 @@ std::string type_name(const toml::node &n) {
   if (n.is_table()) return "a table";
   if (n.is_array()) return "an array";
   if (n.is_string()) return "a string";
-  return "a value";
+  if (n.is_integer()) return "an integer";
+  if (n.is_floating_point()) return "a float";
+  if (n.is_boolean()) return "a bool";
+  return "a date or time";
 }
 
 }  // namespace
@@ -128,8 +131,17 @@ Document load_document(const std::optional<std::string> &path,
   try {
     if (path) {
       std::error_code ec;
-      if (!fs::is_regular_file(*path, ec))
+      if (fs::is_directory(*path, ec))
+        throw ConfigError(*path +
+                          ": is a folder, not a configuration file (to "
+                          "continue a run in it: vmfer train --resume " +
+                          *path + ")");
+      if (!fs::exists(*path, ec))
         throw ConfigError(*path + ": no such configuration file");
+      if (!fs::is_regular_file(*path, ec))
+        throw ConfigError(*path +
+                          ": is not a regular file (a configuration "
+                          "is a TOML file)");
       doc.source = *path;
       doc.base_dir = fs::absolute(*path).parent_path().string();
       doc.table = toml::parse_file(*path);
@@ -152,8 +164,13 @@ Document load_document(const std::optional<std::string> &path,
     const std::size_t eq = text.find('=');
     if (eq == std::string::npos || eq == 0)
       throw ConfigError(label + ": expected table.key=value");
-    const std::string path_text = text.substr(0, eq);
-    const std::string value_text = text.substr(eq + 1);
+    const auto trim = [](std::string t) {
+      const auto b = t.find_first_not_of(" \t");
+      const auto e = t.find_last_not_of(" \t");
+      return b == std::string::npos ? std::string() : t.substr(b, e - b + 1);
+    };
+    const std::string path_text = trim(text.substr(0, eq));
+    const std::string value_text = trim(text.substr(eq + 1));
     std::string table_name, key = path_text;
     if (const std::size_t dot = path_text.find('.'); dot != std::string::npos) {
       table_name = path_text.substr(0, dot);
@@ -161,6 +178,14 @@ Document load_document(const std::optional<std::string> &path,
     }
     if (key.empty() || key.find('.') != std::string::npos)
       throw ConfigError(label + ": expected table.key=value");
+    if (table_name.empty() &&
+        std::find(kSections.begin(), kSections.end(), key) != kSections.end())
+      throw ConfigError(label + ": '" + key +
+                        "' is a table; set one of its keys, e.g. --set " + key +
+                        "." +
+                        (key == "run"      ? "steps=100000"
+                         : key == "replay" ? "capacity=100000"
+                                           : "plugin=<id>"));
     if (table_name.empty() ? key != "plugin_paths"
                            : std::find(kSections.begin(), kSections.end(),
                                        table_name) == kSections.end())
@@ -174,6 +199,14 @@ Document load_document(const std::optional<std::string> &path,
     try {
       parsed = toml::parse("v = " + value_text, label);
     } catch (const toml::parse_error &) {
+      // Digits that TOML refuses are an integer out of range, not a string.
+      const std::string digits =
+          value_text.substr(!value_text.empty() &&
+                            (value_text[0] == '-' || value_text[0] == '+'));
+      if (!digits.empty() &&
+          digits.find_first_not_of("0123456789_") == std::string::npos)
+        throw ConfigError(label + ": " + value_text +
+                          " does not fit in a 64-bit integer");
       parsed = toml::parse("v = \"\"", label);
       parsed.insert_or_assign("v", value_text);
     }
@@ -259,10 +292,18 @@ Part resolve_part(const Document &doc, const PluginSet &plugins,
     std::vector<std::string> ids = plugins.ids(kind);
     if (same_ok) ids.insert(ids.begin(), "same");
     const std::string at = id_node ? where(*id_node) : doc.source;
-    throw ConfigError(at + ": [" + section + "] unknown " + kind_name(kind) +
-                      " plugin '" + part.plugin_id + "'; available: " +
-                      (ids.empty() ? "(none)" : join(ids, ", ")) +
-                      did_you_mean(part.plugin_id, ids));
+    std::string other;  // the id names a plugin of another kind
+    for (Kind k : {Kind::Env, Kind::Algorithm, Kind::Sampler})
+      if (k != kind && plugins.find(k, part.plugin_id))
+        other = std::string("; '") + part.plugin_id + "' is " +
+                (k == Kind::Sampler ? "a " : "an ") + kind_name(k) +
+                " plugin, not " + (kind == Kind::Sampler ? "a " : "an ") +
+                kind_name(kind);
+    throw ConfigError(
+        at + ": [" + section + "] unknown " + kind_name(kind) + " plugin '" +
+        part.plugin_id + "'" + other +
+        "; available: " + (ids.empty() ? "(none)" : join(ids, ", ")) +
+        did_you_mean(part.plugin_id, ids));
   }
   const vmfer_plugin_desc_t *d = part.plugin->desc;
   part.params = resolve_params(

@@ -45,9 +45,17 @@ Replay::Replay(uint64_t capacity, uint32_t obs_dim, uint32_t action_dim)
     terminated_.resize(capacity);
     generation_.resize(capacity);
   } catch (const std::bad_alloc &) {
+    const double bytes =
+        double(capacity) * (2.0 * obs_dim + action_dim + 2) * 4.0 +
+        double(capacity) * 8.0;
     throw RunError("replay: cannot allocate " + std::to_string(capacity) +
                    " transitions of " + std::to_string(obs_dim) +
-                   " observation floats; lower replay.capacity");
+                   " observation and " + std::to_string(action_dim) +
+                   " action floats (" + std::to_string(bytes / 1e9) +
+                   " GB); lower replay.capacity" +
+                   (obs_dim > 100000 ? ", or check the environment's "
+                                       "observation size"
+                                     : ""));
   }
 }
 

@@ -596,3 +596,24 @@ TEST_CASE("a second Ctrl-C ends a run stuck in a plugin call, naming it",
                  Catch::Contains("in env 'broken-hang-step' (") &&
                  Catch::Contains("broken-hang-step.so), call step"));
 }
+
+TEST_CASE("messages say what is wrong", "[cli][messages]") {
+  TempDir tmp;
+  const auto err = [&](const std::string &args) {
+    return cli("train " + args + " --out " + sh(tmp / "run"), false).err;
+  };
+  CHECK_THAT(err("--set run=5"), Catch::Contains("'run' is a table; set one "
+                                                 "of its keys"));
+  CHECK_THAT(err("--set 'run.seed = 1' --set run.steps=100"),
+             Catch::Contains("run.warmup_steps = 1000 is not below"));
+  CHECK_THAT(err(sh(tmp.path.string())),
+             Catch::Contains("is a folder, not a configuration file"));
+  CHECK_THAT(err("/dev/null"), Catch::Contains("is not a regular file"));
+  CHECK_THAT(err("--set env.plugin=5"),
+             Catch::Contains("expected a string, got an integer"));
+  CHECK_THAT(err("--set run.steps=99999999999999999999"),
+             Catch::Contains("does not fit in a 64-bit integer"));
+  CHECK_THAT(err("--set env.plugin=td3"),
+             Catch::Contains("'td3' is an algorithm plugin, not an env"));
+  CHECK_FALSE(fs::exists(tmp / "run"));
+}

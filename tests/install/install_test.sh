@@ -13,7 +13,7 @@ for id in pendulum uniform random; do
   grep -q " $id " <<<"$list" || { echo "installed vmfer does not list $id"; exit 1; }
 done
 grep -q "$prefix/lib/vmfer/plugins/" <<<"$list" || { echo "plugins not from the install tree"; exit 1; }
-"$prefix/bin/vmfer" train --set run.steps=400 --set run.eval_every=200 \
+"$prefix/bin/vmfer" train --set run.steps=400 --set run.warmup_steps=100 --set run.eval_every=200 \
   --set run.progress=off --out "$prefix/run" 2>/dev/null
 test -s "$prefix/run/eval.csv"
 if grep -q " hopper " <<<"$list"; then
