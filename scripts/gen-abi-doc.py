@@ -14,7 +14,7 @@ ABI = ROOT / "abi" / "vmfer"
 OUT = ROOT / "docs" / "abi-reference.md"
 ORDER = ["version.h", "status.h", "entry.h", "plugin.h", "params.h", "host.h",
          "stream.h", "env.h", "batch.h", "algorithm.h", "sampler.h",
-         "ext/action-gradients.h", "ext/env-goal.h"]
+         "ext/action-gradients.h", "ext/env-goal.h", "ext/env-render.h"]
 
 
 def clean_comment(text):

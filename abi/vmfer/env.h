@@ -14,7 +14,8 @@
  * allocates obs_out once and the plugin writes into it.
  *
  * Goal-conditioned tasks additionally implement the goal extension
- * (vmfer/ext/env-goal.h) and set goal_dim in their spec.
+ * (vmfer/ext/env-goal.h) and set goal_dim in their spec. Environments that
+ * can draw their state offer the render extension (vmfer/ext/env-render.h).
  */
 #ifndef VMFER_ENV_H
 #define VMFER_ENV_H

@@ -10,6 +10,7 @@
 #include "env.h"
 #include "ext/action-gradients.h"
 #include "ext/env-goal.h"
+#include "ext/env-render.h"
 #include "host.h"
 #include "params.h"
 #include "plugin.h"

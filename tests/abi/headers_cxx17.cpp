@@ -5,6 +5,7 @@
 #include <vmfer/env.h>
 #include <vmfer/ext/action-gradients.h>
 #include <vmfer/ext/env-goal.h>
+#include <vmfer/ext/env-render.h>
 #include <vmfer/host.h>
 #include <vmfer/params.h>
 #include <vmfer/plugin.h>

@@ -99,6 +99,17 @@ PIN(vmfer_env_goal_t, goals, 0);
 PIN(vmfer_env_goal_t, compute_reward, 8);
 PIN(vmfer_env_goal_t, is_success, 16);
 
+PIN_SIZE(vmfer_env_render_info_t, 24);
+PIN(vmfer_env_render_info_t, step_seconds, 0);
+PIN(vmfer_env_render_info_t, default_width, 8);
+PIN(vmfer_env_render_info_t, default_height, 12);
+PIN(vmfer_env_render_info_t, max_width, 16);
+PIN(vmfer_env_render_info_t, max_height, 20);
+
+PIN_SIZE(vmfer_env_render_t, 16);
+PIN(vmfer_env_render_t, info, 0);
+PIN(vmfer_env_render_t, render, 8);
+
 PIN_SIZE(vmfer_batch_t, 72);
 PIN(vmfer_batch_t, size, 0);
 PIN(vmfer_batch_t, obs_dim, 4);

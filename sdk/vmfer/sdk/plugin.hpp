@@ -104,6 +104,17 @@ class Env {
                           float * /*success_out*/) const {
     throw Unsupported("not a goal-conditioned environment");
   }
+  /// Render extension (vmfer.env.render/1): return true from has_render()
+  /// and override render_info() and render(). The SDK checks the size and
+  /// the buffer before render() is called.
+  virtual bool has_render() const { return false; }
+  virtual vmfer_env_render_info_t render_info() const {
+    throw Unsupported("this environment cannot render");
+  }
+  virtual void render(uint32_t /*width*/, uint32_t /*height*/,
+                      uint8_t * /*rgb_out*/) {
+    throw Unsupported("this environment cannot render");
+  }
   /// Any other extension by id; nullptr when unsupported.
   virtual const void *extension(const char * /*id*/) const { return nullptr; }
 };
@@ -252,6 +263,8 @@ struct EnvInstance {
   std::unique_ptr<Env> obj;
   EnvSpec spec_cpp;
   vmfer_env_spec_t spec{};
+  bool renders = false;
+  vmfer_env_render_info_t rinfo{};
   std::string error;
 
   static EnvInstance &of(const vmfer_env_t *self) {
@@ -304,13 +317,34 @@ struct EnvInstance {
       of(self).obj->is_success(n, achieved, desired, success);
     });
   }
+  static const vmfer_env_render_info_t *render_info(const vmfer_env_t *self) {
+    return &of(self).rinfo;
+  }
+  static int32_t render(const vmfer_env_t *self, uint32_t width,
+                        uint32_t height, uint8_t *rgb) {
+    auto &in = of(self);
+    return barrier(in.error, [&] {
+      require(rgb != nullptr, "render: rgb_out is NULL");
+      const vmfer_env_render_info_t &ri = in.rinfo;
+      if (width < 1 || height < 1 || width > ri.max_width ||
+          height > ri.max_height)
+        throw InvalidArgument(
+            "render: a frame of " + std::to_string(width) + "x" +
+            std::to_string(height) + " pixels; this environment draws 1x1 to " +
+            std::to_string(ri.max_width) + "x" + std::to_string(ri.max_height));
+      in.obj->render(width, height, rgb);
+    });
+  }
   static const void *get_extension(const vmfer_env_t *self, const char *id) {
     static const vmfer_env_goal_t goal_table = {&goals, &compute_reward,
                                                 &is_success};
+    static const vmfer_env_render_t render_table = {&render_info, &render};
     auto &in = of(self);
     if (!id) return nullptr;
     if (std::strcmp(id, VMFER_EXT_ENV_GOAL) == 0)
       return in.spec.goal_dim > 0 ? &goal_table : nullptr;
+    if (std::strcmp(id, VMFER_EXT_ENV_RENDER) == 0)
+      return in.renders ? &render_table : nullptr;
     try {
       return in.obj->extension(id);
     } catch (...) {
@@ -343,6 +377,17 @@ struct EnvInstance {
     spec = {spec_cpp.obs_dim,           spec_cpp.action_dim,
             spec_cpp.goal_dim,          spec_cpp.max_episode_steps,
             spec_cpp.action_low.data(), spec_cpp.action_high.data()};
+    renders = obj->has_render();
+    if (renders) {
+      rinfo = obj->render_info();
+      const vmfer_env_render_info_t &ri = rinfo;
+      require(ri.step_seconds > 0 && ri.step_seconds < 1e300 &&
+                  ri.default_width >= 1 && ri.default_height >= 1 &&
+                  ri.default_width <= ri.max_width &&
+                  ri.default_height <= ri.max_height,
+              "environment render info: step_seconds must be finite and > 0, "
+              "the default size between 1 and the maximum");
+    }
     c = {this,           &spec_fn, &last_error, &reset,  &step,
          &get_extension, &save,    &load,       &destroy};
   }
