@@ -15,3 +15,7 @@ if(VMFER_WITH_MUJOCO)
   vmfer_add_test(test_reach SOURCES test_reach.cpp
                  LIBRARIES ${CMAKE_DL_LIBS} NEEDS_PLUGINS mujoco-envs)
 endif()
+if(VMFER_WITH_MUJOCO)
+  vmfer_add_test(test_render SOURCES test_render.cpp
+                 LIBRARIES ${CMAKE_DL_LIBS} NEEDS_PLUGINS mujoco-envs)
+endif()

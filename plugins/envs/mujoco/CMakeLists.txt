@@ -8,7 +8,10 @@ if(NOT VMFER_WITH_MUJOCO)
 endif()
 find_package(mujoco REQUIRED)
 
-vmfer_add_plugin(mujoco-envs SOURCES plugin.cpp LIBRARIES mujoco::mujoco)
+# Rendering (renderer.cpp) opens libOSMesa with dlopen on the first frame:
+# no OpenGL library is linked, and none is needed to build.
+vmfer_add_plugin(mujoco-envs SOURCES plugin.cpp renderer.cpp
+                 LIBRARIES mujoco::mujoco ${CMAKE_DL_LIBS})
 
 file(GLOB vmfer_mujoco_models CONFIGURE_DEPENDS
      "${CMAKE_CURRENT_SOURCE_DIR}/models/*.xml")

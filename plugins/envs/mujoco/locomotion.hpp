@@ -132,6 +132,7 @@ class Hopper final : public HealthyTask {
   }
 
  protected:
+  Camera camera() const override { return follow(1, 1.15, 3.0, -20.0); }
   uint32_t obs_dim() const override { return m_->nq - 1 + m_->nv; }
   void observe(float *obs) const override {
     obs = put(obs, d_->qpos + 1, m_->nq - 1);
@@ -173,6 +174,7 @@ class Walker2d final : public HealthyTask {
   }
 
  protected:
+  Camera camera() const override { return follow(1, 1.15, 4.0, -20.0); }
   uint32_t obs_dim() const override { return m_->nq - 1 + m_->nv; }
   void observe(float *obs) const override {
     obs = put(obs, d_->qpos + 1, m_->nq - 1);
@@ -203,6 +205,7 @@ class HalfCheetah final : public RunningTask {
   }
 
  protected:
+  Camera camera() const override { return follow(1, 0.5, 3.5, -20.0); }
   uint32_t obs_dim() const override { return m_->nq - 1 + m_->nv; }
   void observe(float *obs) const override {
     obs = put(obs, d_->qpos + 1, m_->nq - 1);
@@ -227,6 +230,7 @@ class Swimmer final : public RunningTask {
   }
 
  protected:
+  Camera camera() const override { return follow(1, 0.0, 4.5, -60.0); }
   uint32_t obs_dim() const override { return m_->nq - 2 + m_->nv; }
   void observe(float *obs) const override {
     obs = put(obs, d_->qpos + 2, m_->nq - 2);
@@ -257,6 +261,7 @@ class Ant final : public HealthyTask {
   }
 
  protected:
+  Camera camera() const override { return follow(1, 0.5, 4.5, -30.0); }
   uint32_t obs_dim() const override { return m_->nq - 2 + m_->nv; }
   void observe(float *obs) const override {
     obs = put(obs, d_->qpos + 2, m_->nq - 2);
@@ -297,6 +302,7 @@ class Humanoid final : public HealthyTask {
   }
 
  protected:
+  Camera camera() const override { return follow(1, 1.0, 4.0, -20.0); }
   uint32_t obs_dim() const override {
     return (m_->nq - 2) + m_->nv + 10 * m_->nbody + 6 * m_->nbody + m_->nv +
            6 * m_->nbody;

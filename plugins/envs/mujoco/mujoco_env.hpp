@@ -16,11 +16,16 @@
 // not to the new qpos. Gymnasium reads them as they are; so do these tasks.
 //
 // Reset: mj_resetData; qpos = qpos0 + noise; qvel = 0 + noise; mj_forward.
+//
+// Every task offers the render extension (renderer.hpp): frames of the
+// current state from the task's camera, drawn only when a host asks.
 #pragma once
 
 #include <mujoco/mujoco.h>
 
 #include <vmfer/sdk/vmfer.hpp>
+
+#include "renderer.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -74,6 +79,9 @@ class Simulation {
 
   const mjModel *m() const { return m_; }
   mjData *d() const { return d_; }
+  /// The model for the renderer, which sets its offscreen buffer size
+  /// (vis.global: visual settings, which the physics never reads).
+  mjModel *visual_model() const { return m_; }
 
  private:
   mjModel *m_ = nullptr;
@@ -160,6 +168,7 @@ class MujocoEnv : public Env {
     warnings_ = warning_count();
     t_ = 0;
     running_ = true;
+    started_ = true;
     x_prev_ = position_x();
     after_reset();
     observe(obs);
@@ -258,6 +267,18 @@ class MujocoEnv : public Env {
     mj_forward(m_, d_);
     std::copy(warmstart.begin(), warmstart.end(), d_->qacc_warmstart);
     warnings_ = warning_count();
+    started_ = true;
+  }
+
+  bool has_render() const override { return true; }
+  vmfer_env_render_info_t render_info() const override {
+    return {dt_, kDefaultFrameSize, kDefaultFrameSize, kMaxFrameSize,
+            kMaxFrameSize};
+  }
+  void render(uint32_t width, uint32_t height, uint8_t *rgb) override {
+    if (!started_)
+      throw InvalidState(task_ + ": render() before the first reset()");
+    renderer_.draw(sim_.visual_model(), d_, camera(), {}, width, height, rgb);
   }
 
  protected:
@@ -277,6 +298,20 @@ class MujocoEnv : public Env {
   virtual void after_reset() {}
   virtual void save_task(StateWriter &) const {}
   virtual void load_task(StateReader &) {}
+  /// The task's camera: by default one that follows body 1 (the torso of
+  /// every locomotion model) from the side.
+  virtual Camera camera() const { return follow(1, 1.0, 4.0, -20.0); }
+
+  /// A camera that follows `body` horizontally, looking at height z from
+  /// distance metres at the given elevation (degrees), from the side.
+  static Camera follow(int body, double z, double distance, double elevation) {
+    Camera c;
+    c.track_body = body;
+    c.lookat[2] = z;
+    c.distance = distance;
+    c.elevation = elevation;
+    return c;
+  }
 
   /// Requires the model to have at least nq, nv (for a user's model).
   void require_sizes(int nq, int nv) const {
@@ -316,6 +351,7 @@ class MujocoEnv : public Env {
   Rng rng_;
   uint32_t t_ = 0;
   bool running_ = false;
+  bool started_ = false;  // reset() or load() has given the state a meaning
   double x_prev_ = 0;
 
  private:
@@ -354,6 +390,7 @@ class MujocoEnv : public Env {
                     "reset its data); call reset()");
   }
   int64_t warnings_ = 0;
+  Renderer renderer_;
 };
 
 }  // namespace vmfer_mujoco

@@ -18,6 +18,9 @@
 // constraint) and every reset restores that settled state, so episodes differ
 // only in their goal, as in FetchReach. At the end of each episode the task
 // reports the host metric "is_success" (the host averages it: success rate).
+//
+// Frames (render extension) show the arm from a fixed camera, with the
+// desired goal as a translucent green sphere of the threshold's radius.
 #pragma once
 
 #include "mujoco_env.hpp"
@@ -103,6 +106,7 @@ class Reach final : public Env {
       goal_[k] = start_[k] + rng_.uniform(-goal_range_, goal_range_);
     t_ = 0;
     running_ = true;
+    started_ = true;
     observe(obs);
   }
 
@@ -199,6 +203,27 @@ class Reach final : public Env {
     running_ = r.value<uint8_t>() != 0;
     rng_.set_state(r.value<Rng::State>());
     mj_forward(m_, d_);
+    started_ = true;
+  }
+
+  bool has_render() const override { return true; }
+  vmfer_env_render_info_t render_info() const override {
+    return {dt_, kDefaultFrameSize, kDefaultFrameSize, kMaxFrameSize,
+            kMaxFrameSize};
+  }
+  void render(uint32_t width, uint32_t height, uint8_t *rgb) override {
+    if (!started_)
+      throw InvalidState("reach: render() before the first reset()");
+    Camera camera;
+    camera.lookat[0] = 0.35;
+    camera.lookat[2] = 0.45;
+    camera.distance = 1.7;
+    camera.azimuth = 140;
+    camera.elevation = -25;
+    Marker goal;
+    for (int k = 0; k < 3; ++k) goal.pos[k] = goal_[k];
+    goal.radius = threshold_;
+    renderer_.draw(sim_.visual_model(), d_, camera, {goal}, width, height, rgb);
   }
 
  private:
@@ -247,6 +272,8 @@ class Reach final : public Env {
   Rng rng_;
   uint32_t t_ = 0;
   bool running_ = false;
+  bool started_ = false;
+  Renderer renderer_;
 };
 
 }  // namespace vmfer_mujoco
