@@ -25,11 +25,16 @@ add_library(vmfer_host STATIC
   report.cpp
   sweep.cpp
   render.cpp
+  animation.cpp
   "${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp")
 target_include_directories(vmfer_host PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 find_package(ZLIB REQUIRED)  # crc32 of checkpoints
+# libwebp (libwebpmux: WebPAnimEncoder) encodes `vmfer render`'s animations.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(WEBPMUX REQUIRED IMPORTED_TARGET libwebpmux libwebp)
 target_link_libraries(vmfer_host PUBLIC vmfer::abi tomlplusplus::tomlplusplus
-                      ZLIB::ZLIB ${CMAKE_DL_LIBS} Threads::Threads)
+                      ZLIB::ZLIB ${CMAKE_DL_LIBS} Threads::Threads
+                      PRIVATE PkgConfig::WEBPMUX)
 target_compile_definitions(vmfer_host PUBLIC
   VMFER_PLUGIN_SUBDIR="${VMFER_PLUGIN_SUBDIR}"
   VMFER_VERSION="${PROJECT_VERSION}")

@@ -78,6 +78,83 @@ bool finite(const std::vector<float> &v) {
 
 // --- environments -----------------------------------------------------------
 
+/// The render extension (vmfer.env.render/1). A machine that cannot render
+/// (VMFER_ERROR_UNSUPPORTED) skips the frame checks, with the plugin's
+/// reason.
+void check_env_render(
+    Suite &suite, const std::string &who, const EnvHandle &env,
+    const vmfer_env_render_t &render,
+    const std::function<std::vector<double>(uint64_t, uint32_t)> &trajectory) {
+  const vmfer_env_t *e = env.raw();
+  const uint32_t w = 64, h = 48;
+  std::vector<float> obs(env.spec().obs_dim);
+  std::vector<uint8_t> frame(w * h * 3), again(w * h * 3);
+  bool complete = false;
+  suite.run(who + "the render extension is complete with valid info", [&] {
+    expect(render.info && render.render, "a NULL member");
+    const vmfer_env_render_info_t *i = render.info(e);
+    expect(i != nullptr, "info() returned NULL");
+    expect(i->step_seconds > 0 && std::isfinite(i->step_seconds),
+           "step_seconds is not finite and > 0");
+    expect(i->default_width >= 1 && i->default_height >= 1 &&
+               i->default_width <= i->max_width &&
+               i->default_height <= i->max_height,
+           "the default size is not between 1 and the maximum");
+    expect(i->max_width >= w && i->max_height >= h,
+           "the maximum size is below 64x48");
+    complete = true;
+  });
+  if (!complete) return;
+  suite.run(who + "render refuses a size of 0 and a NULL buffer", [&] {
+    expect(e->reset(e, 13, obs.data()) == VMFER_OK, "reset failed");
+    expect(render.render(e, 0, h, frame.data()) == VMFER_ERROR_INVALID_ARGUMENT,
+           "a width of 0 was not refused with VMFER_ERROR_INVALID_ARGUMENT");
+    expect(e->last_error(e) && e->last_error(e)[0], "no last_error message");
+    expect(render.render(e, w, h, nullptr) == VMFER_ERROR_INVALID_ARGUMENT,
+           "a NULL rgb_out was not refused with VMFER_ERROR_INVALID_ARGUMENT");
+  });
+  suite.run(who + "render draws the same frame for the same state", [&] {
+    expect(e->reset(e, 13, obs.data()) == VMFER_OK, "reset failed");
+    const int32_t st = render.render(e, w, h, frame.data());
+    if (st == VMFER_ERROR_UNSUPPORTED)
+      throw Skip("this machine cannot render: " + err(e->last_error(e)));
+    expect(st == VMFER_OK, std::string("render failed (") + status_name(st) +
+                               "): " + err(e->last_error(e)));
+    expect(render.render(e, w, h, again.data()) == VMFER_OK,
+           "the second render failed: " + err(e->last_error(e)));
+    expect(frame == again, "two frames of the same state differ");
+  });
+  suite.run(who + "rendering does not change the trajectory", [&] {
+    const uint32_t n = std::min<uint32_t>(env.spec().max_episode_steps, 20);
+    const std::vector<double> plain = trajectory(21, n);
+    // The same trajectory with a frame drawn after reset and every step.
+    expect(e->reset(e, 21, obs.data()) == VMFER_OK, "reset failed");
+    const int32_t st = render.render(e, w, h, frame.data());
+    if (st == VMFER_ERROR_UNSUPPORTED)
+      throw Skip("this machine cannot render: " + err(e->last_error(e)));
+    expect(st == VMFER_OK, "render failed: " + err(e->last_error(e)));
+    std::vector<double> drawn(obs.begin(), obs.end());
+    std::vector<float> a(env.spec().action_dim);
+    const vmfer_env_spec_t &spec = env.spec();
+    for (uint32_t t = 0; t < n; ++t) {
+      for (uint32_t j = 0; j < spec.action_dim; ++j) {
+        const double u = 0.5 + 0.4 * std::sin(double(t) * 0.7 + j);
+        a[j] = float(spec.action_low[j] +
+                     u * (spec.action_high[j] - spec.action_low[j]));
+      }
+      vmfer_step_result_t r{};
+      expect(e->step(e, a.data(), obs.data(), &r) == VMFER_OK,
+             "step failed: " + err(e->last_error(e)));
+      expect(render.render(e, w, h, frame.data()) == VMFER_OK,
+             "render failed: " + err(e->last_error(e)));
+      drawn.insert(drawn.end(), obs.begin(), obs.end());
+      drawn.push_back(r.reward);
+      if (r.terminated || r.truncated) break;
+    }
+    expect(drawn == plain, "the trajectory differs when frames are drawn");
+  });
+}
+
 void check_env(Suite &suite, const Plugin &p, Services &svc) {
   const ResolvedParams params = defaults(p);
   std::unique_ptr<EnvHandle> env;
@@ -210,6 +287,9 @@ void check_env(Suite &suite, const Plugin &p, Services &svc) {
       }
     });
   }
+  const auto *render = static_cast<const vmfer_env_render_t *>(
+      e->get_extension(e, VMFER_EXT_ENV_RENDER));
+  if (render) check_env_render(suite, who, *env, *render, trajectory);
 }
 
 // --- algorithms -------------------------------------------------------------

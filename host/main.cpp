@@ -4,7 +4,8 @@
 //   vmfer train --resume RUN_DIR
 //   vmfer report RUN_DIR ... [--out DIR]
 //   vmfer sweep SWEEP.toml [--jobs N] [--out DIR] [--dry-run]
-//   vmfer render RUN_DIR [--episodes N] [--out FILE]
+//   vmfer render RUN_DIR [--episodes N] [--out FILE] [--width W] [--height H]
+//                [--fps F]
 //   vmfer plugins [--path P ...]
 //   vmfer describe ID [--path P ...]
 //   vmfer check LIBRARY|FOLDER ... [--timeout S]
@@ -214,11 +215,21 @@ int main(int argc, char **argv) {
 
   RenderOptions render_opt;
   auto *render_cmd = app.add_subcommand(
-      "render", "record a trained policy on a MuJoCo task as a video");
+      "render", "record a trained policy as an animated WebP");
   render_cmd->add_option("run", render_opt.run_dir, "run folder")->required();
   render_cmd->add_option("--episodes", render_opt.episodes, "episodes")
       ->capture_default_str();
-  render_cmd->add_option("--out", render_opt.out, "output file");
+  render_cmd->add_option("--out", render_opt.out,
+                         "output file (animated WebP; default "
+                         "RUN_DIR/render.webp)");
+  render_cmd->add_option("--width", render_opt.width,
+                         "frame width in pixels (default: the task's)");
+  render_cmd->add_option("--height", render_opt.height,
+                         "frame height in pixels (default: the task's)");
+  render_cmd
+      ->add_option("--fps", render_opt.fps,
+                   "frames per second, 1 to 50 (played in real time)")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);

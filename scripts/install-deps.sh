@@ -1,5 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages vmfer builds, tests and runs with.
+# libwebp-dev: `vmfer render` encodes animated WebP; libosmesa6: the MuJoCo
+# tasks draw their frames with Mesa's software OpenGL (opened at run time,
+# so it has no -dev package here).
 # Idempotent: packages already present are not reinstalled; uses sudo when not root.
 set -euo pipefail
 
@@ -8,6 +11,7 @@ packages=(
   libeigen3-dev libopenblas-dev
   libmujoco-dev libqhull-dev
   libtomlplusplus-dev catch2 libcli11-dev zlib1g-dev
+  libwebp-dev libosmesa6
   libbenchmark-dev
   libopenmpi-dev openmpi-bin
 )
