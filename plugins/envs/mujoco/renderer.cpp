@@ -56,7 +56,7 @@ const OsMesa &osmesa() {
     }
     if (!h) {
       l.error =
-          "this machine has no offscreen OpenGL for MuJoCo's renderer: "
+          "no offscreen OpenGL for MuJoCo's renderer: "
           "OSMesa (Mesa's software OpenGL, libOSMesa.so.8) cannot be loaded (" +
           why + "); on Debian or Ubuntu: apt-get install libosmesa6";
       return l;
