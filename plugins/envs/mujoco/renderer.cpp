@@ -103,15 +103,19 @@ std::string guarded(const F &f) {
   g_previous_handler = mju_user_error;
   t_guard = &here;
   mju_user_error = &on_mujoco_error;
-  const bool failed = setjmp(here) != 0;
-  if (!failed) f();
+  if (setjmp(here) == 0) {
+    f();
+    mju_user_error = g_previous_handler;
+    t_guard = nullptr;
+    return std::string();
+  }
   mju_user_error = g_previous_handler;
   t_guard = nullptr;
-  return failed ? std::string(t_message) : std::string();
+  return std::string(t_message);
 }
 
-constexpr double kGridHalfExtent = 8.0;  // m around the camera
-constexpr int kGridLines = 2 * 8 + 1;    // per direction
+constexpr double kGridHalfExtent = 8.0;                   // m around the camera
+constexpr int kGridLines = 2 * int(kGridHalfExtent) + 1;  // per direction
 
 }  // namespace
 
