@@ -16,6 +16,8 @@ if [ "${VMFER_SKIP_SANITIZE:-0}" != "1" ]; then
   # A distinct exit code, so a sanitizer report is never mistaken for an
   # expected failure exit (1 or 2) of the program under test.
   export ASAN_OPTIONS="detect_leaks=1:exitcode=86:strict_string_checks=1"
+  # Leaks inside third-party libraries (tests/sanitize/lsan.supp says which).
+  export LSAN_OPTIONS="suppressions=$root/tests/sanitize/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=86"
   (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" -LE learning)
 fi

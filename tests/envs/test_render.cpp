@@ -175,7 +175,7 @@ TEST_CASE("hopper renders a non-blank frame of the requested size",
   CHECK(robot_pixels(tall) > 100);
 }
 
-TEST_CASE("frames depend on the state only; two instances render apart",
+TEST_CASE("frames depend on the state only, and two instances render apart",
           "[envs][render]") {
   Env a(lib(), "hopper"), b(lib(), "hopper");
   REQUIRE(a.reset(5) == VMFER_OK);

@@ -11,9 +11,10 @@
 #include <dlfcn.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
-#include <regex>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -61,14 +62,23 @@ struct Episode {
   uint64_t steps = 0, frames = 0;
 };
 
+/// The "episode i/n: return R, S steps, F frames" lines of render's output.
 std::vector<Episode> episodes(const std::string &out) {
   std::vector<Episode> v;
-  const std::regex line(
-      R"(episode \d+/\d+: return (-?[0-9.]+), (\d+) steps, (\d+) frames)");
-  for (std::sregex_iterator it(out.begin(), out.end(), line), end; it != end;
-       ++it)
-    v.push_back(
-        {std::stod((*it)[1]), std::stoull((*it)[2]), std::stoull((*it)[3])});
+  std::istringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    unsigned i = 0, n = 0;
+    unsigned long long steps = 0, frames = 0;
+    double ret = 0;
+    if (std::sscanf(line.c_str(), "episode %u/%u: return %lf, %llu steps", &i,
+                    &n, &ret, &steps) != 4)
+      continue;
+    const auto comma = line.rfind(", ");
+    if (comma == std::string::npos ||
+        std::sscanf(line.c_str() + comma, ", %llu frames", &frames) != 1)
+      continue;
+    v.push_back({ret, steps, frames});
+  }
   return v;
 }
 
