@@ -2,7 +2,7 @@
 //
 //   vmfer train [CONFIG.toml] [--set table.key=value ...] [--out DIR]
 //   vmfer train --resume RUN_DIR
-//   vmfer report RUN_DIR ... [--out DIR]
+//   vmfer report RUN_DIR ... [--out DIR] [--last N]
 //   vmfer sweep SWEEP.toml [--jobs N] [--out DIR] [--dry-run]
 //   vmfer render RUN_DIR [--episodes N] [--out FILE] [--width W] [--height H]
 //                [--fps F]
@@ -122,6 +122,11 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
     if (id != name) continue;
     std::printf("host table [%s]\n\n", name);
     print_params(schema->data(), uint32_t(schema->size()));
+    std::printf(
+        "\nThese defaults apply to every configuration, the built-in one "
+        "included;\nthe built-in default (vmfer train without CONFIG) sets "
+        "only the plugins:\nenv = pendulum, algorithm = td3, critic_sampler = "
+        "uniform,\nactor_sampler = vmf-uncertainty (configs/default.toml).\n");
     return 0;
   }
   PluginSet plugins;
@@ -195,11 +200,11 @@ int main(int argc, char **argv) {
       ->add_option("runs", report_opt.inputs,
                    "run folders, or folders that hold run folders")
       ->required();
-  report_cmd->add_option("--out", report_opt.out,
-                         "folder for report.md, report.csv and the figures");
-  report_cmd
-      ->add_option("--last", report_opt.last,
-                   "evaluations averaged for a run's final performance")
+  report_cmd->add_option(
+      "--out", report_opt.out,
+      "folder for report.md, report.csv and the figures (default: report)");
+  report_cmd->add_option("--last", report_opt.last,
+                         "evaluations averaged for a run's final performance")
       ->capture_default_str();
 
   SweepOptions sweep_opt;
