@@ -15,3 +15,10 @@ if(NOT rc EQUAL 0 OR NOT EXISTS "${VMFER_PYTHON}")
 endif()
 vmfer_add_test(report_test SOURCES report_test.cpp LIBRARIES vmfer_host NEEDS_HOST)
 target_compile_definitions(report_test PRIVATE VMFER_PYTHON="${VMFER_PYTHON}")
+# `vmfer render`: the animation read back with libwebp's decoder
+# (libwebpdemux); render_stride from the host library.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(WEBPDEMUX REQUIRED IMPORTED_TARGET libwebpdemux)
+vmfer_add_test(render_test SOURCES render_test.cpp
+  LIBRARIES vmfer_host PkgConfig::WEBPDEMUX ${CMAKE_DL_LIBS}
+  NEEDS_HOST NEEDS_PLUGINS mujoco-envs pendulum td3 uniform)
