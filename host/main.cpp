@@ -2,9 +2,10 @@
 //
 //   vmfer train [CONFIG.toml] [--set table.key=value ...] [--out DIR]
 //   vmfer train --resume RUN_DIR
-//   vmfer report RUN_DIR ... [--out DIR]
+//   vmfer report RUN_DIR ... [--out DIR] [--last N]
 //   vmfer sweep SWEEP.toml [--jobs N] [--out DIR] [--dry-run]
-//   vmfer render RUN_DIR [--episodes N] [--out FILE]
+//   vmfer render RUN_DIR [--episodes N] [--out FILE] [--width W] [--height H]
+//                [--fps F]
 //   vmfer plugins [--path P ...]
 //   vmfer describe ID [--path P ...]
 //   vmfer check LIBRARY|FOLDER ... [--timeout S]
@@ -24,6 +25,7 @@
 #include "check.hpp"
 #include "config.hpp"
 #include "errors.hpp"
+#include "guard.hpp"
 #include "loader.hpp"
 #include "params.hpp"
 #include "render.hpp"
@@ -59,14 +61,14 @@ int cmd_train(const std::optional<std::string> &config_path,
     plugins.discover(plugin_paths(doc));
     print_refusals(plugins);
     check_resumable(resume_dir, plugins);
-    return resume(resolve(doc, plugins), resume_dir);
+    return resume(resolve(doc, plugins), resume_dir, plugins.refusals());
   }
   const Document doc = load_document(config_path, sets);
   PluginSet plugins;
   plugins.discover(plugin_paths(doc));
   print_refusals(plugins);
   const Config config = resolve(doc, plugins);
-  return train(config, run_folder(config, out));
+  return train(config, run_folder(config, out), plugins.refusals());
 }
 
 /// Folders stand for the *.so files in them (sorted).
@@ -121,6 +123,11 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
     if (id != name) continue;
     std::printf("host table [%s]\n\n", name);
     print_params(schema->data(), uint32_t(schema->size()));
+    std::printf(
+        "\nThese defaults apply to every configuration, the built-in one "
+        "included;\nthe built-in default (vmfer train without CONFIG) sets "
+        "only the plugins:\nenv = pendulum, algorithm = td3, critic_sampler = "
+        "uniform,\nactor_sampler = vmf-uncertainty (configs/default.toml).\n");
     return 0;
   }
   PluginSet plugins;
@@ -146,6 +153,10 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
 }  // namespace
 
 int main(int argc, char **argv) {
+  // The loader's probe process (loader.hpp): not a user command.
+  if (argc == 3 && std::string(argv[1]) == "__probe-library")
+    return PluginSet::probe_main(argv[2]);
+  install_fatal_signal_handlers();
   CLI::App app{
       "vmfer: reinforcement-learning trainer with plugin algorithms, "
       "environments and replay samplers (vMFER)"};
@@ -194,8 +205,9 @@ int main(int argc, char **argv) {
       ->add_option("runs", report_opt.inputs,
                    "run folders, or folders that hold run folders")
       ->required();
-  report_cmd->add_option("--out", report_opt.out,
-                         "folder for report.md, report.csv and the figures");
+  report_cmd->add_option(
+      "--out", report_opt.out,
+      "folder for report.md, report.csv and the figures (default: report)");
   report_cmd
       ->add_option("--last", report_opt.last,
                    "evaluations averaged for a run's final performance")
@@ -216,11 +228,21 @@ int main(int argc, char **argv) {
 
   RenderOptions render_opt;
   auto *render_cmd = app.add_subcommand(
-      "render", "record a trained policy on a MuJoCo task as a video");
+      "render", "record a trained policy as an animated WebP");
   render_cmd->add_option("run", render_opt.run_dir, "run folder")->required();
   render_cmd->add_option("--episodes", render_opt.episodes, "episodes")
       ->capture_default_str();
-  render_cmd->add_option("--out", render_opt.out, "output file");
+  render_cmd->add_option("--out", render_opt.out,
+                         "output file (animated WebP; default "
+                         "RUN_DIR/render.webp)");
+  render_cmd->add_option("--width", render_opt.width,
+                         "frame width in pixels (default: the task's)");
+  render_cmd->add_option("--height", render_opt.height,
+                         "frame height in pixels (default: the task's)");
+  render_cmd
+      ->add_option("--fps", render_opt.fps,
+                   "frames per second, 1 to 50 (played in real time)")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);

@@ -443,3 +443,177 @@ TEST_CASE(
              Catch::Contains("actor_sampler 'vmf-rank' could not be created") &&
                  Catch::Contains("at least 2 critics (the algorithm has 1)"));
 }
+
+TEST_CASE("the host refuses actions outside the box, naming the algorithm",
+          "[cli][faults]") {
+  TempDir tmp;
+  const std::string cfg = write(tmp, "probe.toml", kProbeConfig);
+  SECTION("NaN") {
+    const Result r =
+        cli("train " + sh(cfg) +
+            " --set 'algorithm.bad_action=\"nan\"' --out " + sh(tmp / "nan"));
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Catch::Contains("algorithm 'probe-alg': act returned "
+                                      "action[0] = nan (not finite)"));
+    CHECK_THAT(slurp(tmp / "nan/log.txt"),
+               Catch::Contains("act returned action[0]"));
+  }
+  SECTION("1e30") {
+    const Result r =
+        cli("train " + sh(cfg) + " --set algorithm.bad_action=huge --out " +
+            sh(tmp / "huge"));
+    CHECK(r.code == 1);
+    CHECK_THAT(r.err, Catch::Contains("algorithm 'probe-alg': act returned "
+                                      "action[0] = ") &&
+                          Catch::Contains("outside the action box [-1"));
+  }
+  SECTION("rounding past the bound is clipped") {
+    const Result r =
+        cli("train " + sh(cfg) + " --set algorithm.bad_action=rounding --out " +
+            sh(tmp / "rounding"));
+    CHECK(r.code == 0);
+  }
+}
+
+TEST_CASE(
+    "a configuration that cannot train is refused before the folder "
+    "exists",
+    "[cli][faults]") {
+  TempDir tmp;
+  const std::string out = tmp / "run";
+  const Result r = cli("train --set run.steps=200 --out " + sh(out), false);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("run.warmup_steps = 1000 is not below "
+                                    "run.steps = 200"));
+  CHECK_FALSE(fs::exists(out));
+  const Result w =
+      cli("train --set run.steps=300 --set run.warmup_steps=100 "
+          "--set replay.capacity=100 --set run.progress=off "
+          "--set run.batch_size=128 --out " +
+              sh(out),
+          false);
+  CHECK(w.code == 0);
+  CHECK_THAT(slurp(out + "/log.txt"),
+             Catch::Contains("warning: the replay holds 100 transitions, "
+                             "fewer than run.batch_size = 128"));
+}
+
+TEST_CASE("a run's config.toml repeats the run into a new folder",
+          "[cli][faults]") {
+  TempDir tmp;
+  const std::string cfg = write(tmp, "probe.toml", kProbeConfig);
+  // probe-env comes from VMFER_PLUGIN_PATH; --out overrides run.out.
+  const Result a =
+      cli("train " + sh(cfg) + " --set run.out=" + sh(tmp / "ignored") +
+          " --out " + sh(tmp / "a"));
+  REQUIRE(a.code == 0);
+  const std::string text = slurp(tmp / "a/config.toml");
+  CHECK_THAT(text, Catch::Contains("out = ''"));
+  CHECK_THAT(text, Catch::Contains(kTestPlugins));
+  // Without VMFER_PLUGIN_PATH, with the recorded out folder existing.
+  const Result b = cli(
+      "train " + sh(tmp / "a/config.toml") + " --out " + sh(tmp / "b"), false);
+  INFO(b.err);
+  REQUIRE(b.code == 0);
+  CHECK(slurp(tmp / "a/train.csv").size() > 0);
+  const auto ea = vmfer::test::read_csv(tmp / "a/eval.csv");
+  const auto eb = vmfer::test::read_csv(tmp / "b/eval.csv");
+  CHECK(ea.column("return_mean") == eb.column("return_mean"));
+}
+
+TEST_CASE("describe run says where defaults come from", "[cli]") {
+  const Result r = cli("describe run", false);
+  CHECK(r.code == 0);
+  CHECK_THAT(r.out, Catch::Contains("checkpoint_every") &&
+                        Catch::Contains("apply to every configuration"));
+}
+
+TEST_CASE(
+    "a library that crashes or hangs while it loads is refused and "
+    "every command goes on",
+    "[cli][faults]") {
+  const Result r = cli("plugins");
+  CHECK(r.code == 0);
+  CHECK_THAT(r.err, Catch::Contains("broken-crash-init.so: crashed with "
+                                    "signal 11 (Segmentation fault) in init"));
+  CHECK_THAT(r.err,
+             Catch::Contains("broken-crash-factory.so: crashed with signal "
+                             "11 (Segmentation fault) in get_factory"));
+  CHECK_THAT(r.err, Catch::Contains("duplicate-pendulum.so: env 'pendulum' "
+                                    "is also offered by") &&
+                        Catch::Contains("not loaded"));
+  CHECK_THAT(r.out, Catch::Contains("probe-env") && Catch::Contains("td3"));
+
+  const Result hang =
+      run("VMFER_LOAD_TIMEOUT=1 VMFER_PLUGIN_PATH=" +
+          sh(kTestPlugins + "/hanging") + " " + sh(kExe) + " plugins");
+  CHECK(hang.code == 0);
+  CHECK_THAT(hang.err,
+             Catch::Contains("broken-hang-init.so: hung for 1 s in init"));
+
+  TempDir tmp;
+  const Result t =
+      cli("train --set run.steps=1200 --set run.progress=off --out " +
+          sh(tmp / "run"));
+  CHECK(t.code == 0);
+  // Every refusal is in the run's log too.
+  CHECK_THAT(
+      slurp(tmp / "run/log.txt"),
+      Catch::Contains("refused") && Catch::Contains("broken-crash-init.so"));
+}
+
+TEST_CASE(
+    "a plugin that crashes is named, with its library and call, on "
+    "stderr and in log.txt",
+    "[cli][faults]") {
+  TempDir tmp;
+  const Result r =
+      cli("train --set env.plugin=broken-crash --set run.progress=off "
+          "--out " +
+          sh(tmp / "run"));
+  CHECK(r.code != 0);
+  CHECK(r.code != 1);
+  const std::string want = "SIGSEGV in env 'broken-crash' (" + kTestPlugins +
+                           "/broken-crash.so), call step";
+  CHECK_THAT(r.err, Catch::Contains(want));
+  CHECK_THAT(slurp(tmp / "run/log.txt"), Catch::Contains(want));
+}
+
+TEST_CASE("a second Ctrl-C ends a run stuck in a plugin call, naming it",
+          "[cli][faults]") {
+  TempDir tmp;
+  const std::string err = tmp / "err";
+  // The shell starts vmfer, interrupts it twice while step() hangs.
+  const Result r = run(
+      "VMFER_PLUGIN_PATH=" + sh(kTestPlugins) + " " + sh(kExe) +
+      " train --set env.plugin=broken-hang-step --set run.progress=off --out " +
+      sh(tmp / "run") + " 2>" + sh(err) + " & pid=$!; while [ ! -f " +
+      sh(tmp / "run/status.toml") + " ]; do sleep 0.05; done; sleep 0.5; " +
+      "kill -INT $pid; sleep 0.3; kill -INT $pid; wait $pid; echo code=$?");
+  CHECK_THAT(r.out, Catch::Contains("code=130"));
+  CHECK_THAT(slurp(err),
+             Catch::Contains("second interrupt") &&
+                 Catch::Contains("in env 'broken-hang-step' (") &&
+                 Catch::Contains("broken-hang-step.so), call step"));
+}
+
+TEST_CASE("messages say what is wrong", "[cli][messages]") {
+  TempDir tmp;
+  const auto err = [&](const std::string &args) {
+    return cli("train " + args + " --out " + sh(tmp / "run"), false).err;
+  };
+  CHECK_THAT(err("--set run=5"), Catch::Contains("'run' is a table; set one "
+                                                 "of its keys"));
+  CHECK_THAT(err("--set 'run.seed = 1' --set run.steps=100"),
+             Catch::Contains("run.warmup_steps = 1000 is not below"));
+  CHECK_THAT(err(sh(tmp.path.string())),
+             Catch::Contains("is a folder, not a configuration file"));
+  CHECK_THAT(err("/dev/null"), Catch::Contains("is not a regular file"));
+  CHECK_THAT(err("--set env.plugin=5"),
+             Catch::Contains("expected a string, got an integer"));
+  CHECK_THAT(err("--set run.steps=99999999999999999999"),
+             Catch::Contains("does not fit in a 64-bit integer"));
+  CHECK_THAT(err("--set env.plugin=td3"),
+             Catch::Contains("'td3' is an algorithm plugin, not an env"));
+  CHECK_FALSE(fs::exists(tmp / "run"));
+}
