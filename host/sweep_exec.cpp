@@ -187,7 +187,7 @@ int SignalCounter::count() const { return g_count; }
 int SignalCounter::last() const { return g_last; }
 
 int signal_to_forward(int received) {
-  if (received == SIGTERM && std::getenv("SLURM_STEP_ID")) return 0;
+  if (received == SIGTERM && std::getenv("SLURM_JOB_ID")) return 0;
   return received == SIGHUP ? SIGTERM : received;
 }
 

@@ -482,16 +482,14 @@ void differences(const toml::table &expected, const toml::table &found,
   }
 }
 
-/// Run folders written before status.toml existed: finished when
-/// train.csv's last row is at run.steps.
-bool finished_without_status(const fs::path &dir, int64_t steps) {
-  std::ifstream f(dir / "train.csv");
-  std::string line, last;
+/// Run folders written before status.toml existed: finished when log.txt
+/// says so (the rule of `vmfer report`).
+bool finished_without_status(const fs::path &dir) {
+  std::ifstream f(dir / "log.txt");
+  std::string line;
   while (std::getline(f, line))
-    if (!line.empty()) last = line;
-  if (last.empty() || !std::isdigit(static_cast<unsigned char>(last[0])))
-    return false;
-  return std::strtoll(last.c_str(), nullptr, 10) == steps;
+    if (line.find("finished after") != std::string::npos) return true;
+  return false;
 }
 
 }  // namespace
@@ -619,10 +617,8 @@ PriorState classify(const std::string &run_dir, const toml::table &expected) {
     }
   }
   const std::optional<Status> status = read_status(run_dir);
-  const int64_t steps = expected["run"]["steps"].value_or(int64_t(0));
-  const bool finished =
-      config_ok && (status ? status->state == "finished"
-                           : finished_without_status(dir, steps));
+  const bool finished = config_ok && (status ? status->state == "finished"
+                                             : finished_without_status(dir));
   if (finished) {
     p.kind = Prior::Finished;
     return p;

@@ -175,9 +175,10 @@ class SignalCounter {
 };
 
 /// The signal to pass on to the runs for one the sweep received (0: none).
-/// SIGHUP becomes SIGTERM. Inside a Slurm step (SLURM_STEP_ID) SIGTERM is
-/// not passed on: Slurm sends it to every process of the step, the runs
-/// included, and a second signal makes a run stop without its checkpoint.
+/// SIGHUP becomes SIGTERM. Inside a Slurm job (SLURM_JOB_ID) SIGTERM is
+/// not passed on: Slurm (scancel, the time limit) sends it to every process
+/// of the job's steps, the runs included, and a second signal makes a run
+/// stop at once, without its checkpoint.
 int signal_to_forward(int received);
 
 /// Sleeps up to ms milliseconds (less when a signal arrives).
