@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -105,13 +106,22 @@ void print_params(const vmfer_param_desc_t *params, uint32_t count) {
     std::printf("  no parameters\n");
     return;
   }
-  std::printf("  %-22s %-28s %-14s %s\n", "parameter", "type", "default",
-              "doc");
+  // Columns as wide as their longest entry.
+  std::size_t wn = 9, wt = 4, wd = 7;  // "parameter", "type", "default"
   for (uint32_t i = 0; i < count; ++i) {
-    const vmfer_param_desc_t &p = params[i];
-    std::printf("  %-22s %-28s %-14s %s\n", p.name, describe_type(p).c_str(),
-                describe_default(p).c_str(), p.doc);
+    wn = std::max(wn, std::strlen(params[i].name));
+    wt = std::max(wt, describe_type(params[i]).size());
+    wd = std::max(wd, describe_default(params[i]).size());
   }
+  const auto row = [&](const std::string &n, const std::string &t,
+                       const std::string &d, const char *doc) {
+    std::printf("  %-*s  %-*s  %-*s  %s\n", int(wn), n.c_str(), int(wt),
+                t.c_str(), int(wd), d.c_str(), doc);
+  };
+  row("parameter", "type", "default", "doc");
+  for (uint32_t i = 0; i < count; ++i)
+    row(params[i].name, describe_type(params[i]), describe_default(params[i]),
+        params[i].doc);
 }
 
 int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
@@ -242,6 +252,19 @@ int main(int argc, char **argv) {
                    "frames per second, 1 to 50 (played in real time)")
       ->capture_default_str();
 
+  // An unknown subcommand is named, with the closest one.
+  if (argc >= 2 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App *sub : app.get_subcommands({}))
+      names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::fprintf(stderr,
+                   "vmfer: error: unknown command '%s'%s; commands: %s\n",
+                   argv[1], did_you_mean(argv[1], names).c_str(),
+                   join(names, ", ").c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError &e) {

@@ -617,3 +617,11 @@ TEST_CASE("messages say what is wrong", "[cli][messages]") {
              Catch::Contains("'td3' is an algorithm plugin, not an env"));
   CHECK_FALSE(fs::exists(tmp / "run"));
 }
+
+TEST_CASE("an unknown command is named with the closest one",
+          "[cli][messages]") {
+  const Result r = cli("trian", false);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("unknown command 'trian'; did you mean "
+                                    "'train'?"));
+}

@@ -17,7 +17,7 @@ grep -q "$prefix/lib/vmfer/plugins/" <<<"$list" || { echo "plugins not from the 
   --set run.progress=off --out "$prefix/run" 2>/dev/null
 test -s "$prefix/run/eval.csv"
 if grep -q " hopper " <<<"$list"; then
-  "$prefix/bin/vmfer" train --set env.plugin=hopper --set run.steps=300 \
+  "$prefix/bin/vmfer" train --set env.plugin=hopper --set run.steps=300 --set run.warmup_steps=100 \
     --set run.eval_episodes=1 --set run.progress=off --out "$prefix/hopper" 2>/dev/null
   test -s "$prefix/hopper/eval.csv"
 fi
