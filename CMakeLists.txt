@@ -8,6 +8,7 @@ option(VMFER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 option(VMFER_BUILD_TESTS "Build the test suite" ON)
 option(VMFER_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(VMFER_WITH_MUJOCO "Build the MuJoCo environment plugins" ON)
+option(VMFER_FUZZ "Build the fuzz targets with libFuzzer (needs clang)" OFF)
 option(VMFER_WITH_MPI "Build MPI support for sweeps" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -31,6 +32,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_BINDIR}"
 set(VMFER_PLUGIN_OUTPUT_DIR "${CMAKE_BINARY_DIR}/${VMFER_PLUGIN_SUBDIR}")
 
 add_compile_options(-Wall -Wextra)
+if(VMFER_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VMFER_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(VMFER_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)

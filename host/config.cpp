@@ -158,7 +158,28 @@ Document load_document(const std::optional<std::string> &path,
                       std::to_string(src.begin.column) +
                       ": TOML syntax error: " + std::string(e.description()));
   }
+  apply_overrides(doc, overrides);
+  return doc;
+}
 
+Document parse_document(std::string_view text, const std::string &source,
+                        const std::vector<std::string> &overrides) {
+  Document doc;
+  doc.source = source;
+  doc.base_dir = fs::current_path().string();
+  try {
+    doc.table = toml::parse(text, source);
+  } catch (const toml::parse_error &e) {
+    const auto &src = e.source();
+    throw ConfigError(source + ":" + std::to_string(src.begin.line) + ":" +
+                      std::to_string(src.begin.column) +
+                      ": TOML syntax error: " + std::string(e.description()));
+  }
+  apply_overrides(doc, overrides);
+  return doc;
+}
+
+void apply_overrides(Document &doc, const std::vector<std::string> &overrides) {
   for (const std::string &text : overrides) {
     const std::string label = "--set " + text;
     const std::size_t eq = text.find('=');
@@ -228,7 +249,6 @@ Document load_document(const std::optional<std::string> &path,
                                              std::move(value));
     remember_source(inserted.first->second, label);
   }
-  return doc;
 }
 
 std::vector<std::string> plugin_paths(const Document &doc) {

@@ -12,6 +12,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <toml++/toml.h>
@@ -60,6 +61,14 @@ struct Document {
 /// string). Throws ConfigError with file, line and column.
 Document load_document(const std::optional<std::string> &path,
                        const std::vector<std::string> &overrides);
+
+/// The same for a configuration given as text (source names it in
+/// messages).
+Document parse_document(std::string_view text, const std::string &source,
+                        const std::vector<std::string> &overrides);
+
+/// Applies --set overrides to a parsed document. Throws ConfigError.
+void apply_overrides(Document &doc, const std::vector<std::string> &overrides);
 
 /// The absolute plugin_paths of a document (needed before plugins load).
 std::vector<std::string> plugin_paths(const Document &doc);

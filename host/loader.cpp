@@ -384,7 +384,7 @@ void PluginSet::load_file(const std::string &path_in) {
   auto refuse = [&](const std::string &why) {
     refusals_.push_back(path + ": " + why);
   };
-  if (!probing_) {
+  if (!probing_ && probe_others_) {
     const std::string builtin = builtin_dir();
     const bool is_builtin =
         !builtin.empty() &&

@@ -64,6 +64,11 @@ class PluginSet {
   /// "file: reason" for every library or plugin that was refused.
   const std::vector<std::string> &refusals() const { return refusals_; }
 
+  /// Whether libraries outside the built-in folder are probed first (on by
+  /// default; a program other than vmfer embedding the loader turns it off,
+  /// since the probe re-runs the vmfer executable).
+  void set_probing(bool on) { probe_others_ = on; }
+
   /// The folder of built-in plugins, relative to the running executable.
   static std::string builtin_dir();
 
@@ -79,7 +84,8 @@ class PluginSet {
   std::string probe(const std::string &path) const;
   /// Reports the loading stage (probe processes only).
   void stage(const char *what) const;
-  bool probing_ = false;
+  bool probing_ = false;       // this process is a probe
+  bool probe_others_ = true;  // probe libraries outside the built-in folder
   std::vector<std::unique_ptr<Library>> libraries_;
   std::vector<Plugin> plugins_;
   std::vector<std::string> refusals_;

@@ -16,6 +16,8 @@
 #include "report.hpp"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -439,7 +441,8 @@ void Report::save(const std::string &name, const std::string &svg_text) {
   const fs::path file = fs::path(opt.out) / name;
   std::ofstream f(file, std::ios::binary);
   f << svg_text;
-  if (!f) throw RunError(file.string() + ": cannot write");
+  if (!f)
+    throw RunError(file.string() + ": cannot write: " + std::strerror(errno));
   figures.push_back(name);
 }
 
@@ -806,7 +809,8 @@ void Report::write_csv(const fs::path &file) const {
          a.tasks.empty() ? "no task with an improvement" : list,
          std::to_string(a.tasks.size())});
   }
-  if (!f) throw RunError(file.string() + ": cannot write");
+  if (!f)
+    throw RunError(file.string() + ": cannot write: " + std::strerror(errno));
 }
 
 std::string Report::command() const {
@@ -850,7 +854,8 @@ void Report::write_markdown(const fs::path &file) const {
                             std::to_string(r.run->seed), std::to_string(r.used),
                             exact(r.score)});
   f << markdown(tab);
-  if (!f) throw RunError(file.string() + ": cannot write");
+  if (!f)
+    throw RunError(file.string() + ": cannot write: " + std::strerror(errno));
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -229,7 +231,9 @@ int Trainer::start() {
   {
     std::ofstream f(fs::path(dir_) / "config.toml");
     f << config_text(run_.cfg);
-    if (!f) throw RunError(dir_ + "/config.toml: cannot write");
+    if (!f)
+      throw RunError(dir_ + "/config.toml: cannot write: " +
+                     std::strerror(errno));
   }
   run_.log.open((fs::path(dir_) / "log.txt").string());
   folder_ready_ = true;

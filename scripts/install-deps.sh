@@ -13,6 +13,7 @@ packages=(
   libtomlplusplus-dev catch2 libcli11-dev zlib1g-dev
   libwebp-dev libosmesa6
   libbenchmark-dev
+  clang libclang-rt-14-dev
   libopenmpi-dev openmpi-bin
 )
 

@@ -3,7 +3,9 @@
 #   1. a Release build and every test (ctest), learning tests included;
 #   2. an AddressSanitizer + UndefinedBehaviorSanitizer build and every test
 #      except the slow learning ones (label "learning").
-# VMFER_SKIP_SANITIZE=1 skips the second pass.
+#   3. a libFuzzer build (clang) of the fuzz targets, each fuzzed for a few
+#      seconds from its seed corpus (tests/fuzz).
+# VMFER_SKIP_SANITIZE=1 skips the second pass, VMFER_SKIP_FUZZ=1 the third.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 jobs="${VMFER_JOBS:-$(nproc)}"
@@ -20,4 +22,12 @@ if [ "${VMFER_SKIP_SANITIZE:-0}" != "1" ]; then
   export LSAN_OPTIONS="suppressions=$root/tests/sanitize/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=86"
   (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" -LE learning)
+fi
+
+if [ "${VMFER_SKIP_FUZZ:-0}" != "1" ]; then
+  cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DVMFER_FUZZ=ON \
+    -DVMFER_BUILD_BENCH=OFF -DVMFER_FUZZ_PLUGIN_DIR="$root/build/lib/vmfer/plugins" >/dev/null
+  cmake --build "$root/build-fuzz" -j "$jobs" --target vmfer_fuzzers
+  (cd "$root/build-fuzz" && ctest --output-on-failure -L fuzz)
 fi

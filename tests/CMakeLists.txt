@@ -31,6 +31,12 @@ function(vmfer_add_test name)
   catch_discover_tests(${name} TEST_PREFIX "${name}: " ${props})
 endfunction()
 
+# A fuzzing build (VMFER_FUZZ) builds the fuzz targets only.
+if(VMFER_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 file(GLOB children LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
 list(SORT children)
 foreach(child ${children})

@@ -131,7 +131,7 @@ class CriticEnsemble {
   CriticEnsemble() = default;
   CriticEnsemble(int obs_dim, int action_dim, const std::vector<int> &hidden,
                  int num_critics, int max_batch, AdamConfig adam, Rng &rng)
-      : obs_dim_(obs_dim), action_dim_(action_dim), max_batch_(max_batch) {
+      : obs_dim_(obs_dim), action_dim_(action_dim) {
     require(num_critics >= 1, "critic ensemble needs at least one critic");
     const auto sizes = layer_sizes(obs_dim + action_dim, hidden, 1);
     for (int k = 0; k < num_critics; ++k) {
@@ -241,7 +241,7 @@ class CriticEnsemble {
     }
   }
 
-  int obs_dim_ = 0, action_dim_ = 0, max_batch_ = 0;
+  int obs_dim_ = 0, action_dim_ = 0;
   std::vector<Mlp> q_, q_target_;
   std::vector<Adam> opt_;
   std::vector<float> ones_, dy_;
