@@ -10,6 +10,10 @@ foreach(flaw NO_ENTRY MAJOR MINOR NULL_FACTORY_FN INIT BAD_ID CREATE NULL_STEP N
   add_library(${name} MODULE broken.c)
   target_link_libraries(${name} PRIVATE vmfer::abi)
   target_compile_definitions(${name} PRIVATE BROKEN_${flaw} ENV_ID="${name}")
+  # The crashes must be real signals, not UBSan's reports of the null store.
+  if(VMFER_SANITIZE)
+    target_compile_options(${name} PRIVATE -fno-sanitize=undefined)
+  endif()
   # Each flaw leaves parts of the valid plugin unused.
   target_compile_options(${name} PRIVATE -Wno-unused-function -Wno-unused-const-variable)
   # A library that hangs gets a folder of its own, so that only the tests
