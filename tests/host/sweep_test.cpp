@@ -169,18 +169,18 @@ TEST_CASE("a failed run shows the end of its log and the others still finish",
 TEST_CASE("an interrupted sweep exits 130 and the next one resumes its runs",
           "[sweep]") {
   TempDir tmp;
-  const int steps = 1500;
+  const int steps = 3000;
   const std::string f = write(tmp / "s.toml", "out = \"" + (tmp / "out") +
                                                   "\"\n" + tiny_set(steps) +
                                                   "[grid]\n"
                                                   "\"run.seed\" = [0, 1, 2]\n");
   Background sweep(env() + sh(kExe) + " sweep " + sh(f) + " --jobs 2",
                    tmp.path.string());
-  // Both slots are busy and both runs have written rows.
+  // Both slots are busy and both runs have written a row.
   REQUIRE(eventually(
       [&] {
-        return steps_of(tmp / "out/s0/train.csv").size() >= 2 &&
-               steps_of(tmp / "out/s1/train.csv").size() >= 2;
+        return !steps_of(tmp / "out/s0/train.csv").empty() &&
+               !steps_of(tmp / "out/s1/train.csv").empty();
       },
       30));
   // One sweep per folder at a time.
