@@ -1,4 +1,4 @@
-// The sweep file (see docs/experiments-sweep.md):
+// The sweep file (see docs/experiments.md):
 //
 //   base = "td3-uniform.toml"      configuration of every run (relative to
 //                                  this file; absent: the built-in default)
