@@ -340,6 +340,10 @@ void EnvHandle::is_success(uint32_t n, const float *achieved,
   if (st != VMFER_OK)
     throw RunError(who_.name() + ": is_success failed (" + status_name(st) +
                    ")");
+  for (uint32_t i = 0; i < n; ++i)
+    if (!(success[i] >= 0.0f && success[i] <= 1.0f))
+      throw RunError(who_.name() + ": is_success returned " +
+                     std::to_string(success[i]) + ", not in [0, 1]");
 }
 
 std::vector<uint8_t> EnvHandle::save() const { return save_state(who_, e_); }

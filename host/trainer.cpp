@@ -1,13 +1,14 @@
 #include "trainer.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
-#include <cstring>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -232,8 +233,8 @@ int Trainer::start() {
     std::ofstream f(fs::path(dir_) / "config.toml");
     f << config_text(run_.cfg);
     if (!f)
-      throw RunError(dir_ + "/config.toml: cannot write: " +
-                     std::strerror(errno));
+      throw RunError(dir_ +
+                     "/config.toml: cannot write: " + std::strerror(errno));
   }
   run_.log.open((fs::path(dir_) / "log.txt").string());
   folder_ready_ = true;
@@ -456,6 +457,17 @@ int resume(const Config &config, const std::string &run_dir,
                       ": the configuration differs from the one the "
                       "checkpoint was written with: " +
                       diff);
+  // A plugin that crashes while it is created is named in log.txt too.
+  const int log_fd = ::open((fs::path(run_dir) / "log.txt").c_str(),
+                            O_WRONLY | O_APPEND | O_CLOEXEC);
+  set_fault_log_fd(log_fd);
+  struct CloseLog {
+    int fd;
+    ~CloseLog() {
+      set_fault_log_fd(-1);
+      if (fd >= 0) ::close(fd);
+    }
+  } close_log{log_fd};
   Trainer t(config, run_dir);
   t.note_refusals(refusals);
   try {
