@@ -357,6 +357,27 @@ TEST_CASE("damaged, foreign and mismatched checkpoints are refused",
                   fs::copy_options::overwrite_existing);
     f.refused("", "was version 0.0.1, but the plugin found is version");
   }
+  SECTION("a plugin that is no longer found") {
+    const vh::CheckpointReader in(f.ckpt());
+    std::map<std::string, std::vector<uint8_t>> sections;
+    for (const char *s :
+         {"manifest", "config", "host", "replay", "env", "eval_env",
+          "algorithm", "critic_sampler", "actor_sampler"})
+      sections[s] = in.read(s);
+    std::string m(sections["manifest"].begin(), sections["manifest"].end());
+    const auto at = m.find("id = 'td3'");
+    REQUIRE(at != std::string::npos);
+    m.replace(at, 10, "id = 'my-td3'");
+    sections["manifest"].assign(m.begin(), m.end());
+    fs::create_directories(f.tmp / "other");
+    vh::CheckpointWriter w(f.tmp / "other");
+    for (const auto &[name, bytes] : sections) w.section(name, bytes);
+    w.commit();
+    fs::copy_file(f.tmp / "other/checkpoint.vmfer", f.ckpt(),
+                  fs::copy_options::overwrite_existing);
+    f.refused("", "the run's algorithm 'my-td3' 1.0.0 (");
+    f.refused("", "is not found; add its folder to plugin_paths");
+  }
   SECTION("an intact checkpoint of a finished run resumes as finished") {
     const Result r = cli("train --resume " + sh(f.dir));
     CHECK(r.code == 0);
