@@ -8,24 +8,13 @@
 #include <filesystem>
 
 #include "stages.hpp"
+#include "text.hpp"
 
 namespace fs = std::filesystem;
 
 namespace vmfer::host {
 
 namespace {
-
-std::string duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const long s = long(seconds + 0.5);
-  char buf[32];
-  if (s >= 3600)
-    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60,
-                  s % 60);
-  else
-    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
-  return buf;
-}
 
 double process_cpu_seconds() {
   timespec t{};
@@ -138,11 +127,11 @@ void Recorder::log_row(uint64_t step, const Learner &learner) {
   last_log_step_ = step;
   const uint64_t steps = run_.settings.steps;
   if (plain_)
-    run_.log.write(VMFER_LOG_INFO, "",
-                   "step " + std::to_string(step) + "/" +
-                       std::to_string(steps) + ", " +
-                       format_number("%.0f", rate) + " steps/s, ETA " +
-                       duration(double(steps - step) / std::max(rate, 1e-9)));
+    run_.log.write(
+        VMFER_LOG_INFO, "",
+        "step " + std::to_string(step) + "/" + std::to_string(steps) + ", " +
+            format_number("%.0f", rate) + " steps/s, ETA " +
+            duration_text(double(steps - step) / std::max(rate, 1e-9)));
 }
 
 void Recorder::progress(uint64_t step, bool force) {
@@ -158,7 +147,7 @@ void Recorder::progress(uint64_t step, bool force) {
       "step " + std::to_string(step) + "/" + std::to_string(steps) +
       format_number(" (%.0f%%)", 100.0 * double(step) / double(steps)) + "  " +
       format_number("%.0f", rate) + " steps/s  ETA " +
-      duration(double(steps - step) / std::max(rate, 1e-9));
+      duration_text(double(steps - step) / std::max(rate, 1e-9));
   if (!std::isnan(last_eval_))
     line += "  eval " + format_number("%.1f", last_eval_);
   std::fprintf(stderr, "\r\033[K%s", line.c_str());

@@ -187,9 +187,6 @@ void nap(int ms);
 /// CPUs this process may run on (sched_getaffinity).
 unsigned available_cpus();
 
-/// "m:ss" or "h:mm:ss"; "?" when unknown.
-std::string duration_text(double seconds);
-
 // ----------------------------------------------------------------- MPI
 
 /// True when a launcher (mpirun, srun) started this process: Open MPI's

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -56,6 +58,19 @@ inline std::string did_you_mean(const std::string &word,
                                 const std::vector<std::string> &candidates) {
   const std::string c = closest(word, candidates);
   return c.empty() ? std::string() : "; did you mean '" + c + "'?";
+}
+
+/// Seconds as m:ss or h:mm:ss; "?" for a negative or non-finite value.
+inline std::string duration_text(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = long(seconds + 0.5);
+  char buf[32];
+  if (s >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, s / 60 % 60,
+                  s % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", s / 60, s % 60);
+  return buf;
 }
 
 }  // namespace vmfer::host

@@ -14,6 +14,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <random>
 #include <string>
 #include <thread>
@@ -276,6 +278,26 @@ struct Fixture {
       m[e.path().filename().string()] = slurp(e.path().string());
     return m;
   }
+  /// Rewrites the checkpoint (valid checksums) with its manifest edited.
+  void edit_manifest(const std::function<void(std::string &)> &edit) const {
+    std::map<std::string, std::vector<uint8_t>> sections;
+    {
+      const vh::CheckpointReader in(ckpt());
+      for (const char *s :
+           {"manifest", "config", "host", "replay", "env", "eval_env",
+            "algorithm", "critic_sampler", "actor_sampler"})
+        sections[s] = in.read(s);
+    }
+    std::string m(sections["manifest"].begin(), sections["manifest"].end());
+    edit(m);
+    sections["manifest"].assign(m.begin(), m.end());
+    fs::create_directories(tmp / "other");
+    vh::CheckpointWriter w(tmp / "other");
+    for (const auto &[name, bytes] : sections) w.section(name, bytes);
+    w.commit();
+    fs::copy_file(tmp / "other/checkpoint.vmfer", ckpt(),
+                  fs::copy_options::overwrite_existing);
+  }
   /// Resuming is refused with exit 2, a message containing `what`, and no
   /// file of the run folder changes.
   void refused(const std::string &args, const std::string &what) const {
@@ -337,44 +359,19 @@ TEST_CASE("damaged, foreign and mismatched checkpoints are refused",
     f.refused("--set algorithm.tau=0.01", "algorithm.tau");
   }
   SECTION("a plugin of another version") {
-    // Rewrite the checkpoint with a manifest naming another td3 version.
-    const vh::CheckpointReader in(f.ckpt());
-    std::map<std::string, std::vector<uint8_t>> sections;
-    for (const char *s :
-         {"manifest", "config", "host", "replay", "env", "eval_env",
-          "algorithm", "critic_sampler", "actor_sampler"})
-      sections[s] = in.read(s);
-    std::string m(sections["manifest"].begin(), sections["manifest"].end());
-    const auto at = m.find("version = '", m.find("[plugins.algorithm]"));
-    REQUIRE(at != std::string::npos);
-    m.replace(at, m.find('\'', at + 11) + 1 - at, "version = '0.0.1'");
-    sections["manifest"].assign(m.begin(), m.end());
-    fs::create_directories(f.tmp / "other");
-    vh::CheckpointWriter w(f.tmp / "other");
-    for (const auto &[name, bytes] : sections) w.section(name, bytes);
-    w.commit();
-    fs::copy_file(f.tmp / "other/checkpoint.vmfer", f.ckpt(),
-                  fs::copy_options::overwrite_existing);
+    f.edit_manifest([](std::string &m) {
+      const auto at = m.find("version = '", m.find("[plugins.algorithm]"));
+      REQUIRE(at != std::string::npos);
+      m.replace(at, m.find('\'', at + 11) + 1 - at, "version = '0.0.1'");
+    });
     f.refused("", "was version 0.0.1, but the plugin found is version");
   }
   SECTION("a plugin that is no longer found") {
-    const vh::CheckpointReader in(f.ckpt());
-    std::map<std::string, std::vector<uint8_t>> sections;
-    for (const char *s :
-         {"manifest", "config", "host", "replay", "env", "eval_env",
-          "algorithm", "critic_sampler", "actor_sampler"})
-      sections[s] = in.read(s);
-    std::string m(sections["manifest"].begin(), sections["manifest"].end());
-    const auto at = m.find("id = 'td3'");
-    REQUIRE(at != std::string::npos);
-    m.replace(at, 10, "id = 'my-td3'");
-    sections["manifest"].assign(m.begin(), m.end());
-    fs::create_directories(f.tmp / "other");
-    vh::CheckpointWriter w(f.tmp / "other");
-    for (const auto &[name, bytes] : sections) w.section(name, bytes);
-    w.commit();
-    fs::copy_file(f.tmp / "other/checkpoint.vmfer", f.ckpt(),
-                  fs::copy_options::overwrite_existing);
+    f.edit_manifest([](std::string &m) {
+      const auto at = m.find("id = 'td3'");
+      REQUIRE(at != std::string::npos);
+      m.replace(at, 10, "id = 'my-td3'");
+    });
     f.refused("", "the run's algorithm 'my-td3' 1.0.0 (");
     f.refused("", "is not found; add its folder to plugin_paths");
   }
