@@ -62,7 +62,8 @@ int cmd_train(const std::optional<std::string> &config_path,
     plugins.discover(plugin_paths(doc));
     print_refusals(plugins);
     check_resumable(resume_dir, plugins);
-    return resume(resolve(doc, plugins), resume_dir, plugins.refusals());
+    return resume(resolve(doc, plugins), resume_dir, plugins.refusals(),
+                  &plugins);
   }
   const Document doc = load_document(config_path, sets);
   PluginSet plugins;

@@ -22,7 +22,9 @@
 #include <map>
 #include <memory>
 
+#include "config.hpp"
 #include "errors.hpp"
+#include "loader.hpp"
 #include "report.hpp"
 #include "sweep_internal.hpp"
 #include "text.hpp"
@@ -139,10 +141,25 @@ Plan make_plan(const SweepOptions &opt) {
         (fs::path(p.out_abs) / "sweep.lock").string());
   }
   std::vector<std::string> errors;
+  std::map<std::vector<std::string>, std::unique_ptr<PluginSet>> plugin_sets;
+  const Normalizer normalize =
+      [&](const std::string &path) -> std::optional<toml::table> {
+    try {
+      const Document doc = load_document(path, {});
+      std::unique_ptr<PluginSet> &plugins = plugin_sets[plugin_paths(doc)];
+      if (!plugins) {
+        plugins = std::make_unique<PluginSet>();
+        plugins->discover(plugin_paths(doc));
+      }
+      return resolve(doc, *plugins).to_toml();
+    } catch (const ConfigError &) {
+      return std::nullopt;
+    }
+  };
   for (std::size_t i = 0; i < p.file.runs.size(); ++i) {
     p.steps.push_back(p.configs[i]["run"]["steps"].value_or(int64_t(0)));
     try {
-      p.prior.push_back(classify(p.dir(i), p.configs[i]));
+      p.prior.push_back(classify(p.dir(i), p.configs[i], normalize));
     } catch (const ConfigError &e) {
       errors.push_back(e.what());
       p.prior.push_back({});

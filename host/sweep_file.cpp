@@ -593,7 +593,8 @@ std::string config_difference(const toml::table &expected,
   return out;
 }
 
-PriorState classify(const std::string &run_dir, const toml::table &expected) {
+PriorState classify(const std::string &run_dir, const toml::table &expected,
+                    const Normalizer &normalize) {
   const fs::path dir(run_dir);
   std::error_code ec;
   PriorState p;
@@ -607,7 +608,11 @@ PriorState classify(const std::string &run_dir, const toml::table &expected) {
   if (fs::is_regular_file(config, ec)) {
     try {
       const toml::table found = toml::parse_file(config.string());
-      const std::string diff = config_difference(expected, found);
+      std::string diff = config_difference(expected, found);
+      if (!diff.empty() && normalize) {
+        if (const std::optional<toml::table> again = normalize(config.string()))
+          if (config_difference(expected, *again).empty()) diff.clear();
+      }
       if (!diff.empty())
         throw ConfigError(run_dir + " holds a run of another configuration (" +
                           diff +

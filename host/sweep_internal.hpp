@@ -15,6 +15,7 @@
 #include <csignal>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -88,10 +89,19 @@ struct PriorState {
   std::string note;  ///< e.g. the state found
 };
 
+/// Re-resolves a run folder's config.toml with today's plugins, so that a
+/// value written in an older accepted form (say hidden = "256,256" for a
+/// list parameter) compares equal to the same value in today's form.
+/// Returns nullopt when the file no longer resolves.
+using Normalizer =
+    std::function<std::optional<toml::table>(const std::string &path)>;
+
 /// Classifies run_dir for a run whose resolved configuration is `expected`.
-/// Throws ConfigError when the folder holds a run of another configuration
-/// or is not a folder.
-PriorState classify(const std::string &run_dir, const toml::table &expected);
+/// When the folder's config.toml differs as written, it is compared again
+/// after `normalize` (if given). Throws ConfigError when the folder holds a
+/// run of another configuration or is not a folder.
+PriorState classify(const std::string &run_dir, const toml::table &expected,
+                    const Normalizer &normalize = {});
 
 /// The first difference between two resolved configurations that matters
 /// ("" when none): keys present on both sides, plugin_paths ignored, floats

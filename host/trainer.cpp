@@ -448,10 +448,23 @@ void check_resumable(const std::string &run_dir, const PluginSet &plugins) {
 }
 
 int resume(const Config &config, const std::string &run_dir,
-           const std::vector<std::string> &refusals) {
+           const std::vector<std::string> &refusals, const PluginSet *plugins) {
   const CheckpointReader ck(checkpoint_path(run_dir));
   const toml::table was = parse_section(ck, "config");
-  const std::string diff = config_differences(was, config.to_toml());
+  const toml::table now = config.to_toml();
+  std::string diff = config_differences(was, now);
+  if (!diff.empty() && plugins) {
+    try {
+      std::ostringstream text;
+      text << was;
+      const Document doc =
+          parse_document(text.str(), checkpoint_path(run_dir), {});
+      if (config_differences(resolve(doc, *plugins).to_toml(), now).empty())
+        diff.clear();
+    } catch (const ConfigError &) {
+      // It no longer resolves: the difference found first stands.
+    }
+  }
   if (!diff.empty())
     throw ConfigError("--resume " + run_dir +
                       ": the configuration differs from the one the "

@@ -35,8 +35,12 @@ void check_resumable(const std::string &run_dir, const PluginSet &plugins);
 /// Continues the run in run_dir from its checkpoint. config is the run's
 /// configuration (its config.toml, with any --set overrides) and must equal
 /// the one the checkpoint was written with, except for run.out and
-/// run.progress; otherwise ConfigError lists the keys that differ.
+/// run.progress; otherwise ConfigError lists the keys that differ. With
+/// `plugins`, the checkpoint's configuration is resolved again by today's
+/// plugins before it is compared, so that a value written in an older
+/// accepted form (hidden = "256,256" for a list parameter) still matches.
 int resume(const Config &config, const std::string &run_dir,
-           const std::vector<std::string> &refusals = {});
+           const std::vector<std::string> &refusals = {},
+           const PluginSet *plugins = nullptr);
 
 }  // namespace vmfer::host

@@ -10,6 +10,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -280,6 +281,11 @@ struct Fixture {
   }
   /// Rewrites the checkpoint (valid checksums) with its manifest edited.
   void edit_manifest(const std::function<void(std::string &)> &edit) const {
+    edit_section("manifest", edit);
+  }
+  /// Rewrites the checkpoint (valid checksums) with one text section edited.
+  void edit_section(const std::string &name,
+                    const std::function<void(std::string &)> &edit) const {
     std::map<std::string, std::vector<uint8_t>> sections;
     {
       const vh::CheckpointReader in(ckpt());
@@ -288,9 +294,9 @@ struct Fixture {
             "algorithm", "critic_sampler", "actor_sampler"})
         sections[s] = in.read(s);
     }
-    std::string m(sections["manifest"].begin(), sections["manifest"].end());
+    std::string m(sections[name].begin(), sections[name].end());
     edit(m);
-    sections["manifest"].assign(m.begin(), m.end());
+    sections[name].assign(m.begin(), m.end());
     fs::create_directories(tmp / "other");
     vh::CheckpointWriter w(tmp / "other");
     for (const auto &[name, bytes] : sections) w.section(name, bytes);
@@ -374,6 +380,28 @@ TEST_CASE("damaged, foreign and mismatched checkpoints are refused",
     });
     f.refused("", "the run's algorithm 'my-td3' 1.0.0 (");
     f.refused("", "is not found; add its folder to plugin_paths");
+  }
+  SECTION("a value in an older accepted form is the same configuration") {
+    // Before list parameters, hidden sizes were written "64,64"; such a
+    // checkpoint and config.toml resume (here: as finished), not refused.
+    const auto old_form = [](std::string &text) {
+      const auto at = text.find("hidden = [");
+      REQUIRE(at != std::string::npos);
+      const auto end = text.find(']', at);
+      std::string list = text.substr(at + 10, end - at - 10);
+      list.erase(std::remove(list.begin(), list.end(), ' '), list.end());
+      text.replace(at, end + 1 - at, "hidden = '" + list + "'");
+    };
+    f.edit_section("config", old_form);
+    std::string config = slurp(f.dir + "/config.toml");
+    old_form(config);
+    std::ofstream(f.dir + "/config.toml", std::ios::trunc) << config;
+    const Result r = cli("train --resume " + sh(f.dir));
+    INFO(r.err);
+    CHECK(r.code == 0);
+    CHECK(r.err.find("already finished") != std::string::npos);
+    // A real difference is still found after the old form is read.
+    f.refused("--set algorithm.tau=0.01", "algorithm.tau");
   }
   SECTION("an intact checkpoint of a finished run resumes as finished") {
     const Result r = cli("train --resume " + sh(f.dir));

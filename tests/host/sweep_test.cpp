@@ -268,6 +268,31 @@ TEST_CASE("a run folder of another configuration is refused before any run",
   CHECK(attempts(out + "/logs/s0.log").size() == 1);
 }
 
+TEST_CASE("a run folder written with a value's older form is the same run",
+          "[sweep]") {
+  // Hidden sizes were once written hidden = "32,32"; a folder of that time
+  // is the same configuration as hidden = [32, 32] and is skipped.
+  TempDir tmp;
+  const std::string out = tmp / "out";
+  const std::string sweep =
+      write(tmp / "s.toml", "out = \"" + out + "\"\n" + tiny_set(200) +
+                                "[grid]\n\"run.seed\" = [0]\n");
+  REQUIRE(run_vmfer("sweep " + sh(sweep)).code == 0);
+  const std::string config_path = out + "/s0/config.toml";
+  std::string config = slurp(config_path);
+  const auto at = config.find("hidden = [");
+  REQUIRE(at != std::string::npos);
+  const auto end = config.find(']', at);
+  std::string list = config.substr(at + 10, end - at - 10);
+  list.erase(std::remove(list.begin(), list.end(), ' '), list.end());
+  config.replace(at, end + 1 - at, "hidden = '" + list + "'");
+  write(config_path, config);
+  const Result r = run_vmfer("sweep " + sh(sweep));
+  INFO(r.err);
+  CHECK(r.code == 0);
+  CHECK(attempts(out + "/logs/s0.log").size() == 1);
+}
+
 TEST_CASE("a bad sweep file is refused with file, line and key", "[sweep]") {
   TempDir tmp;
   const std::string f = tmp / "bad.toml";
