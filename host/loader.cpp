@@ -312,37 +312,54 @@ std::string PluginSet::user_dir() {
 }
 
 void PluginSet::discover(const std::vector<std::string> &extra_paths) {
+  std::vector<std::string> paths;
   const std::string builtin = builtin_dir();
-  if (!builtin.empty() && fs::is_directory(builtin)) add_path(builtin);
+  if (!builtin.empty() && fs::is_directory(builtin)) paths.push_back(builtin);
   std::error_code ec;
   const std::string user = user_dir();
-  if (!user.empty() && fs::is_directory(user, ec)) add_path(user);
-  for (const auto &p : extra_paths) add_path(p);
+  if (!user.empty() && fs::is_directory(user, ec)) paths.push_back(user);
+  for (const auto &p : extra_paths) paths.push_back(p);
   if (const char *env = std::getenv("VMFER_PLUGIN_PATH")) {
     std::string list = env;
     std::size_t start = 0;
     while (start <= list.size()) {
       const std::size_t end = std::min(list.find(':', start), list.size());
-      if (end > start) add_path(list.substr(start, end - start));
+      if (end > start) paths.push_back(list.substr(start, end - start));
       start = end + 1;
     }
   }
+  // Every library outside the built-in folder is probed before any loads,
+  // all in one child process (libraries_of() keeps the order of loading).
+  std::vector<std::string> files;
+  for (const auto &p : paths)
+    for (const auto &f : libraries_of(p))
+      if (needs_probe(f)) files.push_back(f);
+  probe_all(files);
+  for (const auto &p : paths) add_path(p);
 }
 
-void PluginSet::add_path(const std::string &path) {
+std::vector<std::string> PluginSet::libraries_of(const std::string &path) {
   std::error_code ec;
+  std::vector<std::string> files;
   if (fs::is_directory(path, ec)) {
-    std::vector<std::string> files;
     for (const auto &e : fs::directory_iterator(path, ec))
       if (e.path().extension() == ".so" && !fs::is_directory(e.path()))
         files.push_back(e.path().string());
     std::sort(files.begin(), files.end());
-    for (const auto &f : files) load_file(f);
   } else if (fs::exists(path, ec)) {
-    load_file(path);
-  } else {
-    refusals_.push_back(path + ": no such file or folder");
+    files.push_back(path);
   }
+  for (auto &f : files) f = fs::weakly_canonical(fs::absolute(f), ec).string();
+  return files;
+}
+
+void PluginSet::add_path(const std::string &path) {
+  std::error_code ec;
+  if (!fs::exists(path, ec)) {
+    refusals_.push_back(path + ": no such file or folder");
+    return;
+  }
+  for (const auto &f : libraries_of(path)) load_file(f);
 }
 
 void PluginSet::stage(const char *what) const {
@@ -351,29 +368,59 @@ void PluginSet::stage(const char *what) const {
   std::fflush(stdout);
 }
 
-int PluginSet::probe_main(const std::string &path) {
-  PluginSet set;
-  set.probing_ = true;
-  set.load_file(path);
-  for (const auto &r : set.refusals_) {
-    const std::string line = r.substr(r.find(": ") + 2);
-    std::printf("refused %s\n", line.c_str());
+int PluginSet::probe_main(const std::vector<std::string> &paths) {
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    std::printf("lib %zu\n", i);
+    std::fflush(stdout);
+    // One set per library, never destroyed: each library is judged alone,
+    // as it would be loaded first, and nothing is unloaded.
+    auto *set = new PluginSet;
+    set->probing_ = true;
+    set->load_file(paths[i]);
+    for (const auto &r : set->refusals_) {
+      const std::string line = r.substr(r.find(": ") + 2);
+      std::printf("refused %s\n", line.c_str());
+    }
+    for (const auto &p : set->plugins_)
+      std::printf("id %s %s\n", kind_name(p.kind), p.id.c_str());
+    std::printf("done\n");
+    std::fflush(stdout);
   }
-  for (const auto &p : set.plugins_)
-    std::printf("id %s %s\n", kind_name(p.kind), p.id.c_str());
-  std::printf("done\n");
-  std::fflush(stdout);
   std::_Exit(0);  // no deinit, no destructors: the process is thrown away
 }
 
-std::string PluginSet::probe(const std::string &path) const {
+bool PluginSet::needs_probe(const std::string &path) const {
+  if (probing_ || !probe_others_) return false;
+  std::error_code ec;
+  const std::string builtin = builtin_dir();
+  return builtin.empty() ||
+         fs::weakly_canonical(fs::path(path).parent_path(), ec) !=
+             fs::weakly_canonical(builtin, ec);
+}
+
+namespace {
+
+/// What one probe child reported: the finished libraries in order, and how
+/// the child ended while it loaded the next one ("" when it finished all).
+struct ChildReport {
+  std::vector<PluginSet::Probed> finished;
+  std::string failure;
+};
+
+ChildReport run_probe_child(const std::vector<std::string> &paths,
+                            int seconds) {
+  ChildReport report;
   int fds[2];
-  if (pipe(fds) != 0) return "";  // cannot probe: load as before
+  if (pipe(fds) != 0) {  // cannot probe: load as before
+    report.finished.resize(paths.size());
+    return report;
+  }
   const pid_t pid = fork();
   if (pid < 0) {
     close(fds[0]);
     close(fds[1]);
-    return "";
+    report.finished.resize(paths.size());
+    return report;
   }
   if (pid == 0) {
     dup2(fds[1], STDOUT_FILENO);
@@ -388,59 +435,112 @@ std::string PluginSet::probe(const std::string &path) const {
         ":handle_segv=0:handle_sigbus=0:handle_sigfpe=0:handle_sigill=0";
     setenv("ASAN_OPTIONS", opts.c_str(), 1);
     const std::string exe = fs::read_symlink("/proc/self/exe").string();
-    execl(exe.c_str(), exe.c_str(), "__probe-library", path.c_str(),
-          static_cast<char *>(nullptr));
+    std::vector<char *> argv{const_cast<char *>(exe.c_str()),
+                             const_cast<char *>("__probe-library")};
+    for (const auto &p : paths) argv.push_back(const_cast<char *>(p.c_str()));
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
     _exit(127);
   }
   close(fds[1]);
-  std::string out;
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::seconds(probe_seconds());
+
+  // Each library has `seconds` from the moment the child starts it.
+  using clock = std::chrono::steady_clock;
+  auto deadline = clock::now() + std::chrono::seconds(seconds);
+  std::string pending, last_stage = "dlopen";
+  PluginSet::Probed current;
   bool hung = false;
+  const auto take = [&](const std::string &line) {
+    if (line.rfind("lib ", 0) == 0) {
+      current = {};
+      last_stage = "dlopen";
+      deadline = clock::now() + std::chrono::seconds(seconds);
+    } else if (line.rfind("stage ", 0) == 0) {
+      last_stage = line.substr(6);
+    } else if (line.rfind("refused ", 0) == 0) {
+      if (current.why.empty()) current.why = line.substr(8);
+    } else if (line.rfind("id ", 0) == 0) {
+      current.ids.push_back(line.substr(3));  // "kind id"
+    } else if (line == "done") {
+      report.finished.push_back(current);
+    }
+  };
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                          deadline - std::chrono::steady_clock::now())
+                          deadline - clock::now())
                           .count();
     if (left <= 0) {
       hung = true;
       break;
     }
     pollfd p{fds[0], POLLIN, 0};
-    if (poll(&p, 1, int(left)) <= 0) continue;
+    if (poll(&p, 1, int(std::min<long long>(left, 1000))) <= 0) continue;
     char buf[4096];
     const ssize_t n = read(fds[0], buf, sizeof buf);
     if (n <= 0) break;
-    out.append(buf, std::size_t(n));
+    pending.append(buf, std::size_t(n));
+    for (std::size_t nl; (nl = pending.find('\n')) != std::string::npos;) {
+      take(pending.substr(0, nl));
+      pending.erase(0, nl + 1);
+    }
   }
   close(fds[0]);
   if (hung) kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
+  if (report.finished.size() >= paths.size()) return report;
 
-  std::string last_stage = "dlopen", why;
-  std::vector<std::string> ids;
-  bool done = false;
-  std::istringstream lines(out);
-  for (std::string line; std::getline(lines, line);) {
-    if (line.rfind("stage ", 0) == 0) last_stage = line.substr(6);
-    if (line.rfind("refused ", 0) == 0 && why.empty()) why = line.substr(8);
-    if (line.rfind("id ", 0) == 0) ids.push_back(line.substr(3));  // kind id
-    if (line == "done") done = true;
-  }
+  const std::string where = " in " + last_stage +
+                            " (probed in a child "
+                            "process; not loaded)";
   if (hung)
-    return "hung for " + std::to_string(probe_seconds()) + " s in " +
-           last_stage + " (probed in a child process; not loaded)";
-  if (WIFSIGNALED(status))
-    return std::string("crashed with signal ") +
-           std::to_string(WTERMSIG(status)) + " (" +
-           strsignal(WTERMSIG(status)) + ") in " + last_stage +
-           " (probed in a child process; not loaded)";
-  if (!done)
-    return "exited in " + last_stage +
-           " (probed in a child process; not "
-           "loaded)";
-  if (!why.empty()) return why;
-  for (const auto &kind_id : ids) {
+    report.failure = "hung for " + std::to_string(seconds) + " s" + where;
+  else if (WIFSIGNALED(status))
+    report.failure = std::string("crashed with signal ") +
+                     std::to_string(WTERMSIG(status)) + " (" +
+                     strsignal(WTERMSIG(status)) + ")" + where;
+  else
+    report.failure = "exited" + where;
+  return report;
+}
+
+}  // namespace
+
+void PluginSet::probe_all(const std::vector<std::string> &paths) {
+  std::vector<std::string> todo;
+  for (const auto &p : paths)
+    if (!probed_.count(p) &&
+        std::find(todo.begin(), todo.end(), p) == todo.end())
+      todo.push_back(p);
+  std::size_t next = 0;
+  while (next < todo.size()) {
+    const std::vector<std::string> rest(todo.begin() + long(next), todo.end());
+    ChildReport r = run_probe_child(rest, probe_seconds());
+    for (std::size_t k = 0; k < r.finished.size(); ++k)
+      probed_[rest[k]] = std::move(r.finished[k]);
+    next += r.finished.size();
+    if (r.failure.empty()) continue;
+    // The child ended in this library. When others were loaded before it
+    // in the same process, it is judged again alone, so that a library is
+    // never blamed for what an earlier one did.
+    const std::string &failed = rest[r.finished.size()];
+    if (!r.finished.empty()) {
+      ChildReport alone = run_probe_child({failed}, probe_seconds());
+      probed_[failed] = alone.failure.empty() && !alone.finished.empty()
+                            ? std::move(alone.finished[0])
+                            : Probed{alone.failure, {}};
+    } else {
+      probed_[failed] = Probed{r.failure, {}};
+    }
+    ++next;
+  }
+}
+
+std::string PluginSet::probe(const std::string &path) {
+  probe_all({path});
+  const Probed &p = probed_.at(path);
+  if (!p.why.empty()) return p.why;
+  for (const auto &kind_id : p.ids) {
     const std::string id = kind_id.substr(kind_id.find(' ') + 1);
     for (const auto &q : plugins_)
       if (q.id == id)
@@ -462,16 +562,9 @@ void PluginSet::load_file(const std::string &path_in) {
   auto refuse = [&](const std::string &why) {
     refusals_.push_back(path + ": " + why);
   };
-  if (!probing_ && probe_others_) {
-    const std::string builtin = builtin_dir();
-    const bool is_builtin =
-        !builtin.empty() &&
-        fs::weakly_canonical(fs::path(path).parent_path(), ec) ==
-            fs::weakly_canonical(builtin, ec);
-    if (!is_builtin) {
-      const std::string why = probe(path);
-      if (!why.empty()) return refuse(why);
-    }
+  if (needs_probe(path)) {
+    const std::string why = probe(path);
+    if (!why.empty()) return refuse(why);
   }
   stage("dlopen");
 

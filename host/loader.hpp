@@ -13,6 +13,7 @@
 // offer an id keeps it.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -76,16 +77,34 @@ class PluginSet {
   /// ~/.local/share/vmfer/plugins); "" without a usable home.
   static std::string user_dir();
 
-  /// The body of `vmfer __probe-library PATH`: loads one library in this
-  /// (throw-away) process and prints what a probe reports. Returns 0.
-  static int probe_main(const std::string &path);
+  /// The body of `vmfer __probe-library PATH...`: loads each library in
+  /// turn in this (throw-away) process, each as if it were alone, and
+  /// prints what a probe reports. Does not return.
+  [[noreturn]] static int probe_main(const std::vector<std::string> &paths);
+
+  /// What probing one library found: why it is refused ("" when it may
+  /// load) and the "kind id" of each plugin it offers.
+  struct Probed {
+    std::string why;
+    std::vector<std::string> ids;
+  };
 
  private:
   void load_file(const std::string &path);
-  /// Loads a library in a child process first, so that one that crashes or
-  /// hangs in its constructors, init or get_factory, or whose ids clash, is
-  /// refused without ever running in this process. "" when it may load.
-  std::string probe(const std::string &path) const;
+  /// The library files a path stands for, canonical, in loading order.
+  static std::vector<std::string> libraries_of(const std::string &path);
+  /// Whether a library is probed before it loads here (outside the
+  /// built-in folder, and probing on).
+  bool needs_probe(const std::string &path) const;
+  /// Probes libraries not probed yet, all in one child process; a library
+  /// in which the child crashes or hangs is judged again alone when others
+  /// ran before it in that child, and the rest go on in a new child.
+  void probe_all(const std::vector<std::string> &paths);
+  /// Loads a library in a child process first (or takes probe_all's
+  /// finding), so that one that crashes or hangs in its constructors, init
+  /// or get_factory, or whose ids clash, is refused without ever running in
+  /// this process. "" when it may load.
+  std::string probe(const std::string &path);
   /// Reports the loading stage (probe processes only).
   void stage(const char *what) const;
   bool probing_ = false;      // this process is a probe
@@ -94,6 +113,7 @@ class PluginSet {
   std::vector<Plugin> plugins_;
   std::vector<std::string> refusals_;
   std::vector<std::string> loaded_paths_;
+  std::map<std::string, Probed> probed_;  // canonical path -> finding
 };
 
 /// Validates one descriptor; returns "" when valid, else the reason.

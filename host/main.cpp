@@ -193,8 +193,9 @@ int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
 
 int main(int argc, char **argv) {
   // The loader's probe process (loader.hpp): not a user command.
-  if (argc == 3 && std::string(argv[1]) == "__probe-library")
-    return PluginSet::probe_main(argv[2]);
+  if (argc >= 3 && std::string(argv[1]) == "__probe-library")
+    return PluginSet::probe_main(
+        std::vector<std::string>(argv + 2, argv + argc));
   install_fatal_signal_handlers();
   CLI::App app{
       "vmfer: reinforcement-learning trainer with plugin algorithms, "
