@@ -713,12 +713,24 @@ TEST_CASE(
                         Catch::Contains("not loaded"));
   CHECK_THAT(r.out, Catch::Contains("probe-env") && Catch::Contains("td3"));
 
-  const Result hang =
-      run("VMFER_LOAD_TIMEOUT=1 VMFER_PLUGIN_PATH=" +
-          sh(kTestPlugins + "/hanging") + " " + sh(kExe) + " plugins");
+  // All libraries are probed in one process, each as if alone: one that
+  // crashes there only because others ran before it is judged again alone,
+  // and loads.
+  CHECK_THAT(r.out, Catch::Contains("broken-crash-after-others"));
+  CHECK_THAT(r.err, !Catch::Contains("broken-crash-after-others.so:"));
+
+  // A hang ends the probe process; the libraries after it are probed in a
+  // new one.
+  const Result hang = run("VMFER_LOAD_TIMEOUT=1 VMFER_PLUGIN_PATH=" +
+                          sh(kTestPlugins + "/hanging") + ":" +
+                          sh(kTestPlugins) + " " + sh(kExe) + " plugins");
   CHECK(hang.code == 0);
   CHECK_THAT(hang.err,
              Catch::Contains("broken-hang-init.so: hung for 1 s in init"));
+  CHECK_THAT(hang.err, Catch::Contains("broken-crash-init.so: crashed with "
+                                       "signal 11 (Segmentation fault) in "
+                                       "init"));
+  CHECK_THAT(hang.out, Catch::Contains("probe-env"));
 
   TempDir tmp;
   const Result t =

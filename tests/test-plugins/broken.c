@@ -166,8 +166,32 @@ static int32_t f_create(const vmfer_env_factory_t *f, const char *id,
 }
 static const vmfer_env_factory_t g_factory = {f_count, f_desc, f_create};
 
+#ifdef BROKEN_CRASH_AFTER_OTHERS
+/* Whether this process is the host's probe process (vmfer __probe-library). */
+static int in_probe_process(void) {
+  char cmdline[4096];
+  FILE *f = fopen("/proc/self/cmdline", "rb");
+  if (!f) return 0;
+  const size_t n = fread(cmdline, 1, sizeof cmdline, f);
+  fclose(f);
+  for (size_t i = 0; i + 15 <= n; ++i)
+    if (memcmp(cmdline + i, "__probe-library", 15) == 0) return 1;
+  return 0;
+}
+#endif
+
 static int32_t e_init(const char *path, char *error, uint32_t error_size) {
   (void)path;
+#if defined(BROKEN_CRASH_AFTER_OTHERS)
+  /* Crashes only in a probe process that initialised another of these
+   * libraries first: loaded alone, or in the host, it is a valid plugin. The
+   * loader must judge it again alone before refusing it. */
+  if (getenv("VMFER_TEST_BROKEN_INITS") && in_probe_process()) {
+    volatile int *null = NULL;
+    *null = 1;
+  }
+#endif
+  setenv("VMFER_TEST_BROKEN_INITS", "1", 1);
 #if defined(BROKEN_CRASH_INIT)
   {
     volatile int *null = NULL;
