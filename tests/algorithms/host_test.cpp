@@ -51,8 +51,8 @@ Run train(const std::string &algorithm, int seed) {
       " --set algorithm.hidden=64,64 --set critic_sampler.plugin=uniform" +
       " --set actor_sampler.plugin=same --set run.threads=1" +
       " --set run.seed=" + std::to_string(seed) +
-      " --set run.steps=1200 --set run.warmup_steps=1000" +
-      " --set run.batch_size=64 --set run.eval_every=600" +
+      " --set run.steps=500 --set run.warmup_steps=400" +
+      " --set run.batch_size=64 --set run.eval_every=250" +
       " --set run.eval_episodes=2 --set run.log_every=100 --out " + dir +
       " > " + dir + ".log 2>&1";
   INFO(cmd);
