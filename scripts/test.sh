@@ -5,7 +5,8 @@
 #      except the slow learning ones (label "learning"), the mpirun ones
 #      (label "mpi": LeakSanitizer reports Open MPI's own allocations) and
 #      the build of examples/ against the installed package (label
-#      "package", which checks the package, not the host's memory).
+#      "package", which checks the package, not the host's memory) and the
+#      kill -9 test of the checkpoint files;
 #   3. a libFuzzer build (clang) of the fuzz targets, each fuzzed for a few
 #      seconds from its seed corpus (tests/fuzz).
 # VMFER_SKIP_SANITIZE=1 skips the second pass, VMFER_SKIP_FUZZ=1 the third.
@@ -24,7 +25,11 @@ if [ "${VMFER_SKIP_SANITIZE:-0}" != "1" ]; then
   # Leaks inside third-party libraries (tests/sanitize/lsan.supp says which).
   export LSAN_OPTIONS="suppressions=$root/tests/sanitize/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=86"
-  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" -LE "learning|mpi|package")
+  # The kill -9 test checks that checkpoint files survive being killed at
+  # any moment (a file-system property, the same in both builds); under the
+  # sanitizers it only repeats the resume tests' code many times over.
+  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" -LE "learning|mpi|package" \
+    -E "kill -9 at random moments")
 fi
 
 if [ "${VMFER_SKIP_FUZZ:-0}" != "1" ]; then
@@ -32,5 +37,5 @@ if [ "${VMFER_SKIP_FUZZ:-0}" != "1" ]; then
     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DVMFER_FUZZ=ON \
     -DVMFER_BUILD_BENCH=OFF -DVMFER_FUZZ_PLUGIN_DIR="$root/build/lib/vmfer/plugins" >/dev/null
   cmake --build "$root/build-fuzz" -j "$jobs" --target vmfer_fuzzers
-  (cd "$root/build-fuzz" && ctest --output-on-failure -L fuzz)
+  (cd "$root/build-fuzz" && ctest --output-on-failure -j "$jobs" -L fuzz)
 fi

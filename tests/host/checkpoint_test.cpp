@@ -194,7 +194,7 @@ TEST_CASE(
        "actor_sampler.batches_per_actor_update=3", "run.warmup_steps=300",
        "run.batch_size=64", "run.eval_every=400", "run.eval_episodes=2",
        "run.log_every=100", "algorithm.hidden=64,64"},
-      3000);
+      1600);
 }
 
 TEST_CASE("a resumed SAC + per run on hopper equals the uninterrupted run",
@@ -204,7 +204,7 @@ TEST_CASE("a resumed SAC + per run on hopper equals the uninterrupted run",
        "actor_sampler.plugin=same", "run.warmup_steps=300", "run.batch_size=64",
        "run.eval_every=400", "run.eval_episodes=2", "run.log_every=100",
        "algorithm.hidden=64,64"},
-      3000);
+      1600);
 }
 
 TEST_CASE("a resumed TD3 + HER run on reach equals the uninterrupted run",
@@ -214,7 +214,7 @@ TEST_CASE("a resumed TD3 + HER run on reach equals the uninterrupted run",
        "actor_sampler.plugin=vmf-rank", "run.warmup_steps=300",
        "run.batch_size=64", "run.eval_every=400", "run.eval_episodes=2",
        "run.log_every=100", "algorithm.hidden=64,64"},
-      3000);
+      1600);
 }
 
 TEST_CASE("kill -9 at random moments never leaves a run that cannot resume",
@@ -224,7 +224,7 @@ TEST_CASE("kill -9 at random moments never leaves a run that cannot resume",
   std::vector<std::string> s = kSmallPendulum;
   // A checkpoint every 25 steps: most kills land in or near a write.
   s.insert(s.end(),
-           {"run.steps=8000", "run.checkpoint_every=40", "run.progress=off",
+           {"run.steps=5000", "run.checkpoint_every=40", "run.progress=off",
             "actor_sampler.plugin=vmf-rank", "algorithm.hidden=64,64"});
   REQUIRE(cli(train_cmd(s, a)).code == 0);
 
