@@ -7,7 +7,10 @@
 // update_actor(); the rest has defaults (no feedback, no critic values,
 // save()/load() throw Unsupported, extension() returns nullptr). The C
 // tables are made from the class by glue/algorithm_glue.hpp; the library is
-// exported with VMFER_PLUGIN_LIBRARY (<vmfer/sdk/plugin.hpp>).
+// exported with VMFER_PLUGIN_LIBRARY (<vmfer/sdk/plugin.hpp>). An ensemble
+// actor-critic on the SDK's networks can start from nn::ActorCritic
+// (<vmfer/sdk/nn/actor_critic.hpp>), which implements the feedback, the
+// critic values and the state blob for it.
 //
 // Extensions. The SDK offers two extensions from the virtual members below:
 // vmfer.algorithm.feedback/1 (has_action_gradients()) and

@@ -3,6 +3,11 @@
 // with their target reductions (min, mean, mean - beta std), the
 // tanh-squashed Gaussian policy head and the deterministic tanh-to-box head.
 // Link the vmfer::nn CMake target (sdk/vmfer/sdk/nn/nn.cmake).
+//
+// Not included here: the algorithm bases built on this core,
+// actor_critic.hpp (ActorCritic: the plumbing of an ensemble actor-critic)
+// and soft_actor_critic.hpp (SoftActorCritic: SAC's steps, shared by sac and
+// redq).
 #pragma once
 
 #include "adam.hpp"

@@ -1,0 +1,363 @@
+// vmfer/sdk/nn/actor_critic.hpp -- the plumbing of an off-policy
+// actor-critic with an ensemble of K critics on the SDK's networks: what
+// td3, sac and redq (plugins/algorithms/) share, so that each of their files
+// holds its algorithm and little else.
+//
+// Read by authors of such algorithms. A class derives from ActorCritic (or
+// from SoftActorCritic, soft_actor_critic.hpp), builds its actor and then
+// the critics with make_critics() in its constructor (in that order: the
+// random generator initialises the networks one after the other), and
+// overrides:
+//
+//   act_batch(obs, n, deterministic, out)   its two policies, n <= max_batch
+//   critic_step(batch, td_error_out)        the target y, then fit_critics()
+//   actor_update_due()                      its schedule
+//   actor_step(batch, gradients, weights, train)
+//                                           the actor loss and step (train)
+//                                           and the feedback: with gradients
+//                                           non-null every critic's
+//                                           g_k = dQ_k/da at a_i = action_,
+//                                           with weights non-null the n x K
+//                                           weights w_ik of the critics in
+//                                           the actor loss
+//   state(parts)                            its own parts of the state blob
+//
+// ActorCritic does the rest, once for all of them:
+//   - the checks of the setup and of the ensemble's parameters (K >= 2,
+//     0 <= M <= K, a finite action box with low < high), whose messages
+//     start with the plugin id; center = (high + low)/2, scale = (high -
+//     low)/2;
+//   - act() in chunks of at most max_batch; update_critic() and the actor
+//     calls with denormals flushed (denormals.hpp) and the batch checked
+//     (check_batch, critics.hpp) before the algorithm's code runs;
+//   - the feedback for samplers: has_action_gradients(), the actor actions
+//     a_i (action_) and critic_values(), from which the SDK's glue makes
+//     vmfer.algorithm.feedback/1 (action gradients, actor weights, actor
+//     actions) and vmfer.algorithm.critic-values/1 (offers() lists them for
+//     the descriptor);
+//   - the state blob: the tag (the plugin id) and version 1, the parts that
+//     state() lists, then the update counters and the random generator;
+//   - the parameters every such algorithm has (ActorCriticConfig);
+//   - the pieces of the math that the three share, each with its equation
+//     beside it: min_target(), fit_critics(), critic_gradients().
+//
+// Link vmfer::nn (sdk/vmfer/sdk/nn/nn.cmake).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <type_traits>
+#include <utility>
+#include <vector>
+
+#include <vmfer/sdk/algorithm.hpp>
+#include <vmfer/sdk/error.hpp>
+#include <vmfer/sdk/host.hpp>
+#include <vmfer/sdk/params.hpp>
+#include <vmfer/sdk/rng.hpp>
+#include <vmfer/sdk/state.hpp>
+
+#include "blas.hpp"
+#include "critics.hpp"
+#include "denormals.hpp"
+
+namespace vmfer::sdk::nn {
+
+/// The hyperparameters of every ensemble actor-critic, with the defaults of
+/// TD3 and SAC; an algorithm's Config derives from it and adds its own.
+struct ActorCriticConfig {
+  int num_critics = 2;    ///< K, ensemble size (>= 2)
+  int target_subset = 0;  ///< M critics in the target min; 0 = all K
+  std::vector<int64_t> hidden = {256, 256};  ///< hidden layer sizes
+  double actor_lr = 3e-4;   ///< Adam learning rate of the actor
+  double critic_lr = 3e-4;  ///< Adam learning rate of the critics
+  double discount = 0.99;   ///< gamma
+  double tau = 0.005;       ///< Polyak rate of the target networks
+
+  /// Reads the parameters above (the descriptor declares them).
+  void read(const Params &p) {
+    num_critics = int(p.integer("num_critics"));
+    target_subset = int(p.integer("target_subset"));
+    hidden = p.int_list("hidden");
+    actor_lr = p.real("actor_lr");
+    critic_lr = p.real("critic_lr");
+    discount = p.real("discount");
+    tau = p.real("tau");
+  }
+};
+
+/// One list of the parts of a state blob, for both directions: the parts
+/// (networks, optimisers, critic ensembles: anything with save() and
+/// load(); plain numbers) are written in order by save() and read back in
+/// the same order by load().
+class StateParts {
+ public:
+  explicit StateParts(StateWriter &w) : w_(&w) {}
+  explicit StateParts(StateReader &r) : r_(&r) {}
+  template <class... T>
+  void operator()(T &...parts) {
+    (part(parts), ...);
+  }
+
+ private:
+  template <class T>
+  void part(T &x) {
+    if constexpr (std::is_arithmetic_v<T>) {
+      if (w_)
+        w_->value(x);
+      else
+        r_->value(x);
+    } else {
+      if (w_)
+        x.save(*w_);
+      else
+        x.load(*r_);
+    }
+  }
+  StateWriter *w_ = nullptr;
+  StateReader *r_ = nullptr;
+};
+
+class ActorCritic : public Algorithm {
+ public:
+  /// The extensions and feedback kinds an ActorCritic offers, for the
+  /// descriptor.
+  static std::vector<std::string> offers() {
+    return {VMFER_EXT_ALGORITHM_FEEDBACK, VMFER_EXT_ALGORITHM_CRITIC_VALUES,
+            VMFER_FEEDBACK_ACTION_GRADIENTS, VMFER_FEEDBACK_ACTOR_ACTIONS,
+            VMFER_FEEDBACK_ACTOR_WEIGHTS};
+  }
+
+  /// K critics, one critic update per environment step.
+  vmfer_algorithm_info_t info() const override {
+    return {uint32_t(num_critics_), 1};
+  }
+
+  void act(uint32_t n, const float *obs, bool deterministic,
+           float *action_out) override {
+    const FlushDenormals no_denormals;  // see nn/denormals.hpp
+    require_finite(obs, std::size_t(n) * obs_dim_, "act: obs");
+    for (uint32_t start = 0; start < n; start += uint32_t(max_batch_)) {
+      const int m = int(std::min<uint32_t>(n - start, uint32_t(max_batch_)));
+      act_batch(obs + std::size_t(start) * obs_dim_, m, deterministic,
+                action_out + std::size_t(start) * act_dim_);
+    }
+  }
+
+  void update_critic(const vmfer_batch_t &b, float *td_error_out) override {
+    const FlushDenormals no_denormals;  // see nn/denormals.hpp
+    check_batch(b, obs_dim_, act_dim_, max_batch_, true, critic_what_.c_str());
+    critic_step(b, td_error_out);
+  }
+
+  void update_actor(const vmfer_batch_t &b) override {
+    checked_actor_step(b, nullptr, nullptr, true);
+  }
+
+  bool has_action_gradients() const override { return true; }
+
+  void action_gradients(const vmfer_batch_t &b, float *gradients_out,
+                        float *weights_out) override {
+    checked_actor_step(b, gradients_out, weights_out, false);
+  }
+
+  void update_actor_with_gradients(const vmfer_batch_t &b, float *gradients_out,
+                                   float *weights_out) override {
+    checked_actor_step(b, gradients_out, weights_out, true);
+  }
+
+  /// The a_i of the last actor step (A x n): where the action gradients were
+  /// taken.
+  const float *actor_actions() const override { return action_.data(); }
+  const float *last_actions() const { return action_.data(); }
+
+  bool has_critic_values() const override { return true; }
+
+  // Q_k(s_i, a_i) of the critics (not the targets); touches only the
+  // critics' forward buffers, which every update recomputes.
+  void critic_values(uint32_t n, const float *obs, const float *act,
+                     float *q_out) override {
+    const FlushDenormals no_denormals;  // as in the updates
+    critics_.values(obs, act, int(n), q_out);
+  }
+
+  void save(StateWriter &w) const override {
+    w.begin(id_, 1);
+    StateParts parts(w);
+    // state() only reads the parts when writing.
+    const_cast<ActorCritic *>(this)->state(parts);
+    w.value(critic_updates_);
+    w.value(actor_updates_);
+    w.value(rng_.state());
+  }
+
+  void load(StateReader &r) override {
+    r.expect(id_, 1);
+    StateParts parts(r);
+    state(parts);
+    r.value(critic_updates_);
+    r.value(actor_updates_);
+    rng_.set_state(r.value<Rng::State>());
+  }
+
+  uint64_t critic_updates() const { return critic_updates_; }
+  uint64_t actor_updates() const { return actor_updates_; }
+  int num_critics() const { return num_critics_; }
+  CriticEnsemble &critics() { return critics_; }
+
+ protected:
+  /// Checks the setup and the ensemble's parameters; id names the plugin in
+  /// messages and tags the state blob.
+  ActorCritic(std::string id, const vmfer_algorithm_setup_t &setup,
+              const ActorCriticConfig &config, Host host)
+      : host_(host),
+        obs_dim_(int(setup.obs_dim)),
+        act_dim_(int(setup.action_dim)),
+        max_batch_(int(setup.max_batch_size)),
+        rng_(setup.seed),
+        id_(std::move(id)),
+        critic_what_(id_ + " update_critic"),
+        actor_what_(id_ + " update_actor"),
+        gradients_what_(id_ + " action_gradients"),
+        num_critics_(config.num_critics),
+        target_size_(config.target_subset > 0 ? config.target_subset
+                                              : config.num_critics),
+        hidden_(config.hidden.begin(), config.hidden.end()),
+        critic_lr_(config.critic_lr) {
+    require(num_critics_ >= 2, id_ + ": num_critics must be >= 2 (got " +
+                                   std::to_string(num_critics_) + ")");
+    require(config.target_subset >= 0 && config.target_subset <= num_critics_,
+            id_ + ": target_subset must be in 0..num_critics");
+    require(obs_dim_ >= 1 && act_dim_ >= 1,
+            id_ + ": empty observation or action");
+    require(max_batch_ >= 1, id_ + ": max_batch_size must be >= 1");
+    require(setup.action_low && setup.action_high,
+            id_ + ": action box is NULL");
+    for (int j = 0; j < act_dim_; ++j) {
+      const float lo = setup.action_low[j], hi = setup.action_high[j];
+      require(std::isfinite(lo) && std::isfinite(hi) && lo < hi,
+              id_ + ": the action box must be finite with low < high");
+      low_.push_back(lo);
+      high_.push_back(hi);
+      center_.push_back(0.5f * (hi + lo));
+      scale_.push_back(0.5f * (hi - lo));
+    }
+    set_blas_threads(int(std::max<uint32_t>(1, setup.num_threads)));
+    const std::size_t an = std::size_t(act_dim_) * max_batch_;
+    action_.assign(an, 0.0f);
+    gradients_.assign(an * num_critics_, 0.0f);
+    target_q_.assign(max_batch_, 0.0f);
+    y_.assign(max_batch_, 0.0f);
+    subset_.assign(num_critics_, 0);
+    scratch_.assign(num_critics_, 0);
+  }
+
+  // --- what an algorithm implements ----------------------------------------
+
+  /// Its policies for n <= max_batch observations: behaviour
+  /// (deterministic = false) or evaluation.
+  virtual void act_batch(const float *obs, int n, bool deterministic,
+                         float *action_out) = 0;
+  /// One critic update on a checked batch: the target y, then fit_critics().
+  virtual void critic_step(const vmfer_batch_t &b, float *td_error_out) = 0;
+  /// The actor step (train = true) or only its feedback (train = false) on
+  /// a checked batch; writes the a_i it takes the gradients at to action_.
+  /// gradients_out: K x n x A (critic-major), or nullptr when only the
+  /// update is wanted; weights_out: n x K, or nullptr.
+  virtual void actor_step(const vmfer_batch_t &b, float *gradients_out,
+                          float *weights_out, bool train) = 0;
+  /// Lists the algorithm's parts of the state blob, e.g.
+  /// parts(actor_, actor_opt_, critics_).
+  virtual void state(StateParts &parts) = 0;
+
+  // --- the pieces the algorithms share --------------------------------------
+
+  /// The K critics with their targets and optimisers, from the hidden sizes
+  /// and critic_lr; call after building the actor.
+  void make_critics() {
+    critics_ = CriticEnsemble(obs_dim_, act_dim_, hidden_, num_critics_,
+                              max_batch_, {float(critic_lr_)}, rng_);
+  }
+  const std::vector<int> &hidden() const { return hidden_; }
+
+  /// out_i = min_{k in S} Q'_k(s_i, a_i) of the target critics, with S all
+  /// K critics or, for target_subset = M > 0, M of them drawn uniformly
+  /// without replacement at every call.
+  void min_target(const float *obs, const float *act, int n, float *out) {
+    random_subset(rng_, uint32_t(num_critics_), uint32_t(target_size_),
+                  scratch_, subset_.data());
+    critics_.target_min(obs, act, n, subset_.data(), target_size_, out);
+  }
+
+  /// L_Q = sum_k (1/n) sum_i w_i (Q_k(s_i, a_i) - y_i)^2, w_i the batch's
+  /// weights: one Adam step per critic. td_error_out (nullptr allowed):
+  /// (1/K) sum_k |Q_k(s_i, a_i) - y_i| before the step. Counts the update
+  /// and reports critic_loss and q_mean.
+  void fit_critics(const vmfer_batch_t &b, const float *y,
+                   float *td_error_out) {
+    const auto stats = critics_.td_step(b.obs, b.action, y, b.weight,
+                                        int(b.size), td_error_out);
+    check_loss(stats.loss, "critic");
+    ++critic_updates_;
+    host_.metric("critic_loss", stats.loss);
+    host_.metric("q_mean", stats.mean_q);
+  }
+
+  /// Q_k(s_i, a_i) (critics().value(k)) and g_k = dQ_k/da at a_i = action_
+  /// for the first count critics, one forward and one backward pass each for
+  /// the whole batch, into gradients_out (K x n x A, critic-major) or, when
+  /// it is nullptr, into a buffer of the class's. Returns the gradients.
+  float *critic_gradients(const float *obs, int n, int count,
+                          float *gradients_out) {
+    float *grads = gradients_out ? gradients_out : gradients_.data();
+    const std::size_t per_critic = std::size_t(n) * act_dim_;
+    for (int k = 0; k < count; ++k) {
+      critics_.forward(k, obs, action_.data(), n);
+      critics_.action_gradient(k, n, grads + k * per_critic);
+    }
+    return grads;
+  }
+
+  /// Throws NotFinite unless the critic or actor loss is finite.
+  void check_loss(double loss, const char *which) const {
+    if (!std::isfinite(loss))
+      throw NotFinite(id_ + ": the " + which + " loss is not finite");
+  }
+
+  /// Counts an actor update and reports actor_loss.
+  void count_actor_update(double loss) {
+    ++actor_updates_;
+    host_.metric("actor_loss", loss);
+  }
+
+  Host host_;
+  int obs_dim_, act_dim_, max_batch_;
+  std::vector<float> low_, high_, center_, scale_;  ///< the action box
+  Rng rng_;
+  CriticEnsemble critics_;
+  // Sized once from max_batch: the actor's actions a_i (A x n; also the
+  // scratch of the target actions a'), the target min (n) and y (n).
+  std::vector<float> action_, target_q_, y_;
+
+ private:
+  void checked_actor_step(const vmfer_batch_t &b, float *gradients_out,
+                          float *weights_out, bool train) {
+    const FlushDenormals no_denormals;  // see nn/denormals.hpp
+    check_batch(b, obs_dim_, act_dim_, max_batch_, false,
+                train ? actor_what_.c_str() : gradients_what_.c_str());
+    actor_step(b, gradients_out, weights_out, train);
+  }
+
+  std::string id_, critic_what_, actor_what_, gradients_what_;
+  int num_critics_, target_size_;
+  std::vector<int> hidden_;
+  double critic_lr_;
+  std::vector<float> gradients_;  // K x A x max_batch
+  std::vector<uint32_t> subset_, scratch_;
+  uint64_t critic_updates_ = 0, actor_updates_ = 0;
+};
+
+}  // namespace vmfer::sdk::nn
