@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # `cmake --install` gives a CMake package that projects of their own build
 # plugins against, and every project in examples/ is one:
+#   - every header of sdk/ is installed;
 #   - find_package(vmfer 1.0) gives the targets and variables, refuses 2.0,
 #     and still works once the installed tree has been moved;
 #   - each examples/*/ project, copied out of the source tree, configures and
@@ -49,6 +50,10 @@ for f in vmferConfig.cmake vmferConfigVersion.cmake; do
   test -f "$prefix/lib/cmake/vmfer/$f" || fail "no lib/cmake/vmfer/$f in the install tree"
 done
 test ! -e "$prefix/include/vmfer/sdk/nn/nn.cmake" || fail "nn.cmake installed under include/"
+# Every header of sdk/ is installed: the umbrella headers include the others.
+while IFS= read -r header; do
+  test -f "$prefix/include/$header" || fail "$header is not installed"
+done < <(cd "$source_dir/sdk" && find vmfer -name '*.hpp')
 probe="$root/probe"
 mkdir -p "$probe"
 cat >"$probe/CMakeLists.txt" <<'EOF'
