@@ -22,6 +22,10 @@ report() {  # report OUT [--last N] FOLDER...   (OUT under results/)
 # in the second report of all 20 (5k-100k: the area under the curve).
 report study-td3/report results/study-td3 results/study-sac
 report study-td3/report-curve --last 20 results/study-td3 results/study-sac
+# SAC + PER: the critic batches from PER in both arms, the actor's from the
+# same PER batch (baseline) or from vmf-uncertainty.
+report study-sac-per/report results/study-sac-per
+report study-sac-per/report-curve --last 20 results/study-sac-per
 # The TD3 baseline with its paper's hyper-parameters (the baseline check).
 report study-td3-fujimoto/report results/study-td3-fujimoto
 # Figure 2: the shooting task; the score is the area under the learning
