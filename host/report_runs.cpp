@@ -80,6 +80,14 @@ void flatten(const toml::table &t, const std::string &prefix,
       flatten(*sub, name + ".", out);
     } else if (const auto *s = node.as_string()) {
       out[name] = s->get();
+    } else if (const toml::array *a = node.as_array();
+               a && !a->empty() && a->is_homogeneous<int64_t>()) {
+      // A list of integers reads as its older string form ("256,256"), so
+      // runs written before list parameters pool with today's.
+      std::string text;
+      for (const auto &e : *a)
+        text += (text.empty() ? "" : ",") + std::to_string(*e.value<int64_t>());
+      out[name] = text;
     } else {
       std::ostringstream os;
       node.visit([&](const auto &v) { os << v; });

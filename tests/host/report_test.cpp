@@ -46,7 +46,8 @@ struct Spec {
   bool goal = false;  ///< final is a success rate; returns stay at -50
   std::string status = "finished";  ///< "" = no status.toml (older runs)
   std::string log = "info: finished after 7000 steps in 0:01\n";
-  std::string env_extra;  ///< more lines of [env]
+  std::string env_extra;        ///< more lines of [env]
+  std::string algorithm_extra;  ///< more lines of [algorithm]
   int eval_episodes = 10, warmup_steps = 1000;
   bool vmf_columns = false;  ///< train.csv gets actor_sampler/ diagnostics
   std::string vmf_part = "actor_sampler";
@@ -69,7 +70,8 @@ void make_run(const fs::path &dir, const Spec &s) {
   c << "# Resolved configuration of this run (every default filled in).\n"
     << "# Source: test fixture\n\nplugin_paths = []\n\n"
     << "[actor_sampler]\nplugin = " << quote(s.actor) << "\n\n"
-    << "[algorithm]\nplugin = " << quote(s.algorithm) << "\n\n"
+    << "[algorithm]\nplugin = " << quote(s.algorithm) << "\n"
+    << s.algorithm_extra << "\n"
     << "[critic_sampler]\nplugin = " << quote(s.critic) << "\n\n"
     << "[env]\nplugin = " << quote(s.task) << "\n"
     << s.env_extra << "\n"
@@ -538,6 +540,32 @@ TEST_CASE("option last sets how many evaluations make a final performance",
   const Result r = report(sh(tmp / "r") + " --last 0 --out " + sh(tmp / "x"));
   CHECK(r.code == 2);
   CHECK(r.err.find("--last") != std::string::npos);
+}
+
+TEST_CASE("a list written in its older string form pools without a warning",
+          "[report]") {
+  TempDir tmp;
+  Spec s;
+  s.final = 100;
+  s.algorithm_extra = "hidden = '64,64'\n";  // before list parameters
+  make_run(tmp.path / "a", s);
+  s.seed = 1;
+  s.algorithm_extra = "hidden = [ 64, 64 ]\n";
+  make_run(tmp.path / "b", s);
+  const Result same =
+      report(sh(tmp / "a") + " " + sh(tmp / "b") + " --out " + sh(tmp / "r1"));
+  INFO(same.out << same.err);
+  REQUIRE(same.code == 0);
+  CHECK(same.out.find("differ in") == std::string::npos);
+  s.seed = 2;
+  s.algorithm_extra = "hidden = [ 32, 32 ]\n";
+  make_run(tmp.path / "c", s);
+  const Result other =
+      report(sh(tmp / "a") + " " + sh(tmp / "c") + " --out " + sh(tmp / "r2"));
+  INFO(other.out << other.err);
+  REQUIRE(other.code == 0);
+  CHECK(other.out.find("the pooled runs differ in algorithm.hidden") !=
+        std::string::npos);
 }
 
 TEST_CASE("bad input exits with code 2 and names the problem", "[report]") {
