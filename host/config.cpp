@@ -101,7 +101,8 @@ const std::vector<vmfer_param_desc_t> &run_schema() {
                 "environment steps between checkpoints; 0 = only at the end "
                 "and when interrupted"),
       int_param("threads", 1, 1, 256,
-                "compute threads an algorithm may use (its BLAS threads)"),
+                "compute threads an algorithm may use (td3, sac and redq: "
+                "the critics side by side; results do not depend on it)"),
       string_param("out", "",
                    "run folder; \"\" = runs/<time>-<env>-<algorithm>-s<seed>"),
       choice_param("progress", "auto", kProgressChoices, 4,

@@ -3,9 +3,17 @@
 // networks, batch 256, K = 2, against the machine's float GEMM rate at
 // 256 x 256 x 256 measured in the same run.
 //
-//   learner_bench [--threads N] [--seconds S] [--repeat R]
+//   learner_bench [--threads N[,M...]] [--seconds S] [--repeat R]
 //                 [--alg td3|sac] [--task hopper|halfcheetah] [--actor
 //                 plain|vmf]
+//
+// --threads is the setup's num_threads (run.threads); with a list, e.g.
+// --threads 1,2, every configuration is timed at each count in turn within
+// each repeat, and the table gains the rate of each count and its ratio to
+// the first one's (ratios from adjacent windows, so a slow spell of a shared
+// machine moves both sides). The algorithms compute with one BLAS thread
+// per compute thread (sdk/vmfer/sdk/nn/workers.hpp), so the GEMM reference
+// is the one-thread rate.
 //
 // The last three restrict the run to matching rows; --no-gemm skips the GEMM
 // reference (for a profile of the updates alone, e.g. under perf record).
@@ -137,14 +145,26 @@ double run(A &alg, const vmfer_batch_t &batch, bool vmf, int K, double budget,
 }  // namespace
 
 int main(int argc, char **argv) {
-  int threads = 1, repeat = 3;
+  std::vector<int> threads = {1};
+  int repeat = 3;
   std::string only_alg, only_task, only_actor;
   bool measure_gemm = true;
   double budget = 2.0;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
-      threads = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc)
+    if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
+      threads.clear();
+      for (const char *p = argv[++i]; *p;) {
+        char *end = nullptr;
+        const long t = std::strtol(p, &end, 10);
+        if (end == p || t < 1 || t > 64) {
+          std::fprintf(stderr, "--threads: a list of counts 1..64, e.g. 1,2\n");
+          return 2;
+        }
+        threads.push_back(int(t));
+        p = *end == ',' ? end + 1 : end;
+      }
+      if (threads.empty()) threads = {1};
+    } else if (!std::strcmp(argv[i], "--seconds") && i + 1 < argc)
       budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-gemm"))
       measure_gemm = false;
@@ -159,13 +179,13 @@ int main(int argc, char **argv) {
     else {
       std::fprintf(
           stderr,
-          "usage: %s [--threads N] [--seconds S] [--repeat R] [--alg A] "
+          "usage: %s [--threads N[,M...]] [--seconds S] [--repeat R] [--alg A] "
           "[--task T] [--actor plain|vmf]\n",
           argv[0]);
       return 2;
     }
   }
-  sdk::nn::set_blas_threads(threads);
+  sdk::nn::set_blas_threads(1);
   const char *coretype = std::getenv("OPENBLAS_CORETYPE");
   std::printf("openblas_get_corename: %s (OPENBLAS_CORETYPE=%s)\n",
               sdk::nn::blas_corename(), coretype ? coretype : "(unset)");
@@ -174,7 +194,8 @@ int main(int argc, char **argv) {
   struct Row {
     const char *alg, *task;
     bool vmf;
-    double ups, gflop;
+    std::vector<double> ups;  // per thread count
+    double gflop;
   };
   std::vector<Row> rows;
 
@@ -184,9 +205,8 @@ int main(int argc, char **argv) {
   const int n = 256, K = 2;
   for (const Case c : {Case{"hopper", 11, 3}, Case{"halfcheetah", 17, 6}}) {
     std::vector<float> low(c.act, -1.0f), high(c.act, 1.0f);
-    const vmfer_algorithm_setup_t setup{
-        c.obs, c.act, low.data(), high.data(), uint32_t(n), uint32_t(threads),
-        0};
+    vmfer_algorithm_setup_t setup{c.obs,       c.act, low.data(), high.data(),
+                                  uint32_t(n), 1,     0};
     sdk::Rng rng(3);
     std::vector<float> obs(n * c.obs), act(n * c.act), rew(n), next(n * c.obs),
         term(n, 0.0f);
@@ -205,16 +225,21 @@ int main(int argc, char **argv) {
             (!only_task.empty() && only_task != c.task) ||
             (!only_actor.empty() && only_actor != actor_name))
           continue;
-        double best = 0;
+        std::vector<double> best(threads.size(), 0.0);
         for (int r = 0; r < repeat; ++r) {
           if (measure_gemm) gemm = std::max(gemm, gemm_rate(budget / 2));
-          long count = 0;
-          if (td3) {
-            plugins::Td3 alg(setup, plugins::Td3::Config{}, sdk::Host(&host));
-            best = std::max(best, run(alg, batch, vmf, K, budget, count));
-          } else {
-            plugins::Sac alg(setup, plugins::Sac::Config{}, sdk::Host(&host));
-            best = std::max(best, run(alg, batch, vmf, K, budget, count));
+          for (std::size_t t = 0; t < threads.size(); ++t) {
+            setup.num_threads = uint32_t(threads[t]);
+            long count = 0;
+            double ups = 0;
+            if (td3) {
+              plugins::Td3 alg(setup, plugins::Td3::Config{}, sdk::Host(&host));
+              ups = run(alg, batch, vmf, K, budget, count);
+            } else {
+              plugins::Sac alg(setup, plugins::Sac::Config{}, sdk::Host(&host));
+              ups = run(alg, batch, vmf, K, budget, count);
+            }
+            best[t] = std::max(best[t], ups);
           }
         }
         rows.push_back({td3 ? "td3" : "sac", c.task, vmf, best,
@@ -225,11 +250,24 @@ int main(int argc, char **argv) {
     std::printf("sgemm 256x256x256: %.1f GFLOP/s (best of the run)\n\n", gemm);
   else
     std::printf("sgemm 256x256x256: not measured (--no-gemm)\n\n");
-  std::printf("%-4s %-12s %-5s %10s %12s %10s %10s\n", "alg", "task", "actor",
-              "updates/s", "GFLOP/upd", "GFLOP/s", "of GEMM");
-  for (const Row &r : rows)
-    std::printf("%-4s %-12s %-5s %10.1f %12.3f %10.1f %9.0f%%\n", r.alg, r.task,
-                r.vmf ? "vmf" : "plain", r.ups, r.gflop, r.ups * r.gflop,
-                measure_gemm ? 100.0 * r.ups * r.gflop / gemm : 0.0);
+  // The first thread count's rate, its share of the GEMM rate, then each
+  // further count's rate and its ratio to the first.
+  std::printf("%-4s %-12s %-5s %12s %10s %10s %10s", "alg", "task", "actor",
+              "GFLOP/upd", "updates/s", "GFLOP/s", "of GEMM");
+  for (std::size_t t = 1; t < threads.size(); ++t)
+    std::printf("  %9s %7s", ("upd/s@" + std::to_string(threads[t])).c_str(),
+                "ratio");
+  std::printf("   (threads %d", threads[0]);
+  for (std::size_t t = 1; t < threads.size(); ++t)
+    std::printf(", %d", threads[t]);
+  std::printf(")\n");
+  for (const Row &r : rows) {
+    std::printf("%-4s %-12s %-5s %12.3f %10.1f %10.1f %9.0f%%", r.alg, r.task,
+                r.vmf ? "vmf" : "plain", r.gflop, r.ups[0], r.ups[0] * r.gflop,
+                measure_gemm ? 100.0 * r.ups[0] * r.gflop / gemm : 0.0);
+    for (std::size_t t = 1; t < r.ups.size(); ++t)
+      std::printf("  %9.1f %6.2fx", r.ups[t], r.ups[t] / r.ups[0]);
+    std::printf("\n");
+  }
   return 0;
 }

@@ -28,12 +28,13 @@ constexpr uint32_t kObs = 4, kAct = 2, kBatch = 16;
 // A small instance: 32-32 networks, K critics.
 template <class A>
 std::unique_ptr<A> make(RecordingHost &host, uint64_t seed, int critics,
-                        uint32_t max_batch = kBatch) {
+                        uint32_t max_batch = kBatch, uint32_t threads = 1) {
   ParamTable params(A::descriptor());
   params.set("hidden", std::vector<int64_t>{32, 32})
       .set("num_critics", critics);
   if constexpr (std::is_same_v<A, Redq>) params.set("target_subset", 2);
   Setup setup(kObs, kAct, max_batch, seed);
+  setup.c.num_threads = threads;
   AlgorithmContext ctx{setup.c, Params(&params.c), Host(&host.c)};
   return std::make_unique<A>(ctx);
 }
@@ -316,6 +317,46 @@ TEMPLATE_TEST_CASE("the same seed gives bit-identical training", "[algorithms]",
   c->act(kBatch, probe.obs.data(), true, xc.data());
   a->act(kBatch, probe.obs.data(), true, xa.data());
   CHECK(xa != xc);  // another seed, other initial weights
+}
+
+TEMPLATE_TEST_CASE("two threads train bit-identically to one", "[algorithms]",
+                   Td3, Sac, Redq) {
+  // The critics are spread over the threads (2 and 3 critics: an even and
+  // an odd split); every result must be the same bits as with one thread.
+  for (int critics : {2, 3}) {
+    INFO(critics << " critics");
+    RecordingHost host;
+    auto one = make<TestType>(host, 31, critics, kBatch, 1),
+         two = make<TestType>(host, 31, critics, kBatch, 2);
+    const std::size_t K = std::size_t(critics);
+    std::vector<float> td1(kBatch), td2(kBatch), g1(K * kBatch * kAct),
+        g2(K * kBatch * kAct), w1(K * kBatch), w2(K * kBatch), q1(K * kBatch),
+        q2(K * kBatch);
+    for (int t = 0; t < 8; ++t) {
+      Batch batch(kBatch, kObs, kAct, 300 + t);
+      one->update_critic(batch.c, td1.data());
+      two->update_critic(batch.c, td2.data());
+      REQUIRE(td1 == td2);
+      REQUIRE(one->actor_update_due() == two->actor_update_due());
+      if (one->actor_update_due()) {
+        one->update_actor_with_gradients(batch.c, g1.data(), w1.data());
+        two->update_actor_with_gradients(batch.c, g2.data(), w2.data());
+        REQUIRE(g1 == g2);
+        REQUIRE(w1 == w2);
+      }
+      one->critic_values(kBatch, batch.obs.data(), batch.action.data(),
+                         q1.data());
+      two->critic_values(kBatch, batch.obs.data(), batch.action.data(),
+                         q2.data());
+      REQUIRE(q1 == q2);
+    }
+    CHECK(save_bytes(*one) == save_bytes(*two));
+    Batch probe(kBatch, kObs, kAct, 9);
+    std::vector<float> a1(kBatch * kAct), a2(kBatch * kAct);
+    one->act(kBatch, probe.obs.data(), false, a1.data());
+    two->act(kBatch, probe.obs.data(), false, a2.data());
+    CHECK(a1 == a2);
+  }
 }
 
 TEMPLATE_TEST_CASE("bad input gives a clear error, no crash", "[algorithms]",

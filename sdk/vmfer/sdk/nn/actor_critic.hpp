@@ -27,6 +27,8 @@
 //     0 <= M <= K, a finite action box with low < high), whose messages
 //     start with the plugin id; center = (high + low)/2, scale = (high -
 //     low)/2;
+//   - the compute threads (the setup's num_threads, workers.hpp): the K
+//     critics side by side, BLAS on one thread, the same bits as one thread;
 //   - act() in chunks of at most max_batch; update_critic() and the actor
 //     calls with denormals flushed (denormals.hpp) and the batch checked
 //     (check_batch, critics.hpp) before the algorithm's code runs;
@@ -48,6 +50,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -63,6 +66,7 @@
 #include "blas.hpp"
 #include "critics.hpp"
 #include "denormals.hpp"
+#include "workers.hpp"
 
 namespace vmfer::sdk::nn {
 
@@ -245,7 +249,12 @@ class ActorCritic : public Algorithm {
       center_.push_back(0.5f * (hi + lo));
       scale_.push_back(0.5f * (hi - lo));
     }
-    set_blas_threads(int(std::max<uint32_t>(1, setup.num_threads)));
+    // The threads compute whole critics, each with one BLAS thread, so that
+    // the results do not depend on their number (workers.hpp).
+    set_blas_threads(1);
+    const int threads = int(std::max<uint32_t>(1, setup.num_threads));
+    if (threads > 1)
+      workers_ = std::make_unique<Workers>(std::min(threads, num_critics_));
     const std::size_t an = std::size_t(act_dim_) * max_batch_;
     action_.assign(an, 0.0f);
     gradients_.assign(an * num_critics_, 0.0f);
@@ -280,6 +289,7 @@ class ActorCritic : public Algorithm {
   void make_critics() {
     critics_ = CriticEnsemble(obs_dim_, act_dim_, hidden_, num_critics_,
                               max_batch_, {float(critic_lr_)}, rng_);
+    critics_.set_workers(workers_.get());
   }
   const std::vector<int> &hidden() const { return hidden_; }
 
@@ -314,10 +324,10 @@ class ActorCritic : public Algorithm {
                           float *gradients_out) {
     float *grads = gradients_out ? gradients_out : gradients_.data();
     const std::size_t per_critic = std::size_t(n) * act_dim_;
-    for (int k = 0; k < count; ++k) {
+    critics_.each(count, [&](int k) {
       critics_.forward(k, obs, action_.data(), n);
       critics_.action_gradient(k, n, grads + k * per_critic);
-    }
+    });
     return grads;
   }
 
@@ -351,6 +361,7 @@ class ActorCritic : public Algorithm {
     actor_step(b, gradients_out, weights_out, train);
   }
 
+  std::unique_ptr<Workers> workers_;  // null with one thread
   std::string id_, critic_what_, actor_what_, gradients_what_;
   int num_critics_, target_size_;
   std::vector<int> hidden_;

@@ -17,7 +17,9 @@
 //   soft_update: Q'_k <- (1 - tau) Q'_k + tau Q_k
 //   values:      Q_k(s_i, a_i) of every critic, read-only (for tools)
 //
-// All buffers are sized at construction; nothing allocates per update.
+// All buffers are sized at construction; nothing allocates per update. With
+// Workers (workers.hpp) the critics are computed side by side, each whole on
+// one thread, and combined in critic order: the same bits as one thread.
 #pragma once
 
 #include <cmath>
@@ -33,6 +35,7 @@
 #include "../state.hpp"
 #include "adam.hpp"
 #include "mlp.hpp"
+#include "workers.hpp"
 
 namespace vmfer::sdk::nn {
 
@@ -144,7 +147,22 @@ class CriticEnsemble {
       opt_.emplace_back(q_.back().num_params(), adam);
     }
     ones_.assign(max_batch, 1.0f);
-    dy_.assign(max_batch, 0.0f);
+    dy_.assign(std::size_t(num_critics) * max_batch, 0.0f);
+    abs_delta_.assign(std::size_t(num_critics) * max_batch, 0.0f);
+    per_critic_.assign(num_critics, {});
+  }
+
+  /// The threads the critics are computed on (nullptr: the caller's only);
+  /// not owned, must outlive this ensemble's calls.
+  void set_workers(Workers *workers) { workers_ = workers; }
+  /// Runs task(k) for every critic index k in 0..count-1, side by side on
+  /// the workers when there are any.
+  template <class Task>
+  void each(int count, Task &&task) {
+    if (workers_)
+      workers_->run(count, task);
+    else
+      for (int k = 0; k < count; ++k) task(k);
   }
 
   int size() const { return int(q_.size()); }
@@ -162,20 +180,22 @@ class CriticEnsemble {
   /// Q_k(s_i, a_i) of every critic into out, K x n critic-major (k * n + i).
   /// Overwrites only the forward buffers, which every update recomputes.
   void values(const float *obs, const float *act, int n, float *out) {
-    for (int k = 0; k < size(); ++k) {
+    each(size(), [&](int k) {
       forward(k, obs, act, n);
       std::memcpy(out + std::size_t(k) * n, value(k), sizeof(float) * n);
-    }
+    });
   }
 
   /// out_i = min_{k in subset} Q'_k(s_i, a_i), subset of m >= 1 indices.
   void target_min(const float *obs, const float *act, int n,
                   const uint32_t *subset, int m, float *out) {
-    for (int j = 0; j < m; ++j) {
+    each(m, [&](int j) {
       Mlp &net = q_target_[subset[j]];
       fill_input(net, obs, act, n);
       net.forward(n);
-      const float *q = net.output();
+    });
+    for (int j = 0; j < m; ++j) {
+      const float *q = q_target_[subset[j]].output();
       if (j == 0) {
         std::memcpy(out, q, sizeof(float) * n);
       } else {
@@ -187,12 +207,12 @@ class CriticEnsemble {
   /// out[k * n + i] = Q'_k(s_i, a_i) for every target k (K x n floats,
   /// critic-major), the input of ensemble_target().
   void target_values(const float *obs, const float *act, int n, float *out) {
-    for (int k = 0; k < size(); ++k) {
+    each(size(), [&](int k) {
       Mlp &net = q_target_[k];
       fill_input(net, obs, act, n);
       net.forward(n);
       std::memcpy(out + std::size_t(k) * n, net.output(), sizeof(float) * n);
-    }
+    });
   }
 
   /// One Adam step of every critic on L_k = (1/n) sum_i w_i (Q_k - y_i)^2
@@ -201,25 +221,37 @@ class CriticEnsemble {
                   const float *w, int n, float *td_out) {
     TdStats stats;
     const int K = size();
-    if (td_out) std::fill(td_out, td_out + n, 0.0f);
     const float inv_k = 1.0f / float(K);
     const float two_over_n = 2.0f / float(n);
-    for (int k = 0; k < K; ++k) {
+    // Critic k on its own (side by side on the workers): its loss, its
+    // gradient and its Adam step.
+    each(K, [&](int k) {
       forward(k, obs, act, n);
       const float *q = q_[k].output();
+      float *dy = dy_.data() + std::size_t(k) * n;
+      float *abs_delta = abs_delta_.data() + std::size_t(k) * n;
       double loss = 0, sum_q = 0;
       for (int i = 0; i < n; ++i) {
         const float delta = q[i] - y[i];
         const float wi = w ? w[i] : 1.0f;
         loss += double(wi) * delta * delta;
         sum_q += q[i];
-        dy_[i] = two_over_n * wi * delta;  // dL_k/dQ_k,i
-        if (td_out) td_out[i] += inv_k * std::fabs(delta);
+        dy[i] = two_over_n * wi * delta;  // dL_k/dQ_k,i
+        abs_delta[i] = std::fabs(delta);
       }
-      stats.loss += loss / n;
-      stats.mean_q += sum_q / (double(n) * K);
-      q_[k].backward(n, dy_.data(), /*param_grads=*/true);
+      per_critic_[k] = {loss, sum_q};
+      q_[k].backward(n, dy, /*param_grads=*/true);
       opt_[k].step(q_[k].params(), q_[k].grads());
+    });
+    // The sums over critics, in critic order.
+    if (td_out) std::fill(td_out, td_out + n, 0.0f);
+    for (int k = 0; k < K; ++k) {
+      stats.loss += per_critic_[k].loss / n;
+      stats.mean_q += per_critic_[k].sum_q / (double(n) * K);
+      if (td_out) {
+        const float *abs_delta = abs_delta_.data() + std::size_t(k) * n;
+        for (int i = 0; i < n; ++i) td_out[i] += inv_k * abs_delta[i];
+      }
     }
     return stats;
   }
@@ -230,7 +262,7 @@ class CriticEnsemble {
   }
 
   void soft_update(float tau) {
-    for (int k = 0; k < size(); ++k) q_target_[k].soft_update_from(q_[k], tau);
+    each(size(), [&](int k) { q_target_[k].soft_update_from(q_[k], tau); });
   }
 
   void save(StateWriter &w) const {
@@ -268,7 +300,14 @@ class CriticEnsemble {
   int obs_dim_ = 0, action_dim_ = 0;
   std::vector<Mlp> q_, q_target_;
   std::vector<Adam> opt_;
-  std::vector<float> ones_, dy_;
+  std::vector<float> ones_;
+  // Per critic, K x max_batch: dL_k/dQ_k and |Q_k - y| of the last td_step.
+  std::vector<float> dy_, abs_delta_;
+  struct Sums {
+    double loss = 0, sum_q = 0;
+  };
+  std::vector<Sums> per_critic_;
+  Workers *workers_ = nullptr;
 };
 
 }  // namespace vmfer::sdk::nn

@@ -9,6 +9,7 @@
 # find_package runs in every including directory because imported targets
 # (Eigen3::Eigen) are local to the directory that found them.
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
 find_library(VMFER_OPENBLAS_LIBRARY NAMES openblas REQUIRED)
 if(NOT TARGET vmfer_nn)
   add_library(vmfer_nn INTERFACE)
