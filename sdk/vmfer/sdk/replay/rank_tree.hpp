@@ -25,16 +25,23 @@
 //
 // Sampling a slot is therefore: r ~ RankCdf, slot = RankTree::select(r).
 // Memory: 17 bytes per slot plus 16 to 32 bytes per stored entry (leaves
-// between half and completely full) for the tree, 16 bytes per slot for the
-// tables.
+// between half and completely full; nodes are allocated in 2 MB chunks) for
+// the tree, 16 bytes per slot for the tables.
 #pragma once
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
-#include <deque>
+#include <cstdlib>
 #include <limits>
+#include <memory>
+#include <new>
 #include <string>
 #include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "../error.hpp"
 
@@ -52,7 +59,8 @@ namespace vmfer::sdk::replay {
 /// unique). The samplers pass the slot's generation as the salt, so every
 /// new transition gets a fresh pseudo-random place among its equals that is
 /// unrelated to its age, and the order is still exactly reproducible (see
-/// tag()).
+/// tag()). Because tags are unique, the order is a function of the set of
+/// (key, tag) entries alone, whatever sequence of operations built the tree.
 ///
 /// Leaves hold up to kLeafCap (key, tag) entries in rank order; inner nodes
 /// hold up to kInnerCap children with the number of entries below each
@@ -69,7 +77,7 @@ namespace vmfer::sdk::replay {
 /// Deletion frees empty nodes and merges a leaf that falls below a quarter
 /// full into a neighbour when both fit in one leaf; inner nodes are not
 /// rebalanced (deletion without rebalancing; depth only grows by root
-/// splits). Nodes live in std::deque pools (stable addresses) with free
+/// splits). Nodes live in pools of 2 MB chunks (stable addresses) with free
 /// lists, so nothing is allocated once the pools reach their working size.
 class RankTree {
  public:
@@ -79,9 +87,12 @@ class RankTree {
   static constexpr std::uint32_t kInnerCap = 64;
 
   explicit RankTree(std::uint64_t capacity)
-      : key_(capacity, 0.0), tag_(capacity, 0), in_(capacity, 0) {
+      : entry_(capacity, Entry{0.0, 0}),
+        in_(capacity, 0),
+        leaves_(capacity >= kHugeFrom),
+        inners_(capacity >= kHugeFrom) {
     require(capacity < kNil, "RankTree: capacity must be below 2^32 - 1");
-    root_ = new_leaf();
+    root_ = leaves_.make();
   }
 
   /// The tie tag of slot with salt: among equal keys, smaller tags rank
@@ -95,60 +106,34 @@ class RankTree {
     return (x & 0xffffffff00000000ULL) | (slot & 0xffffffffULL);
   }
 
-  std::uint64_t capacity() const { return key_.size(); }
+  std::uint64_t capacity() const { return in_.size(); }
   /// Number of slots in the tree (N).
   std::uint64_t size() const { return total_; }
   /// Levels from the root to the leaves (1 = the root is a leaf).
   std::uint32_t levels() const { return height_ + 1; }
   bool contains(std::uint64_t slot) const { return in_[slot] != 0; }
-  double key(std::uint64_t slot) const { return key_[slot]; }
+  double key(std::uint64_t slot) const { return entry_[slot].key; }
 
   /// Inserts slot with key and tie salt, or moves it there if present.
+  /// The key must not be NaN (it would have no place in the order).
   /// O(log N).
   void set(std::uint64_t slot, double key, std::uint64_t salt = 0) {
-    const std::uint64_t t = tag(slot, salt);
+    require(!std::isnan(key), "RankTree::set: the key is NaN");
+    const Entry e{key, tag(slot, salt)};
     if (in_[slot]) {
-      if (key_[slot] == key && tag_[slot] == t) return;
-      erase(slot);
+      if (same_place(entry_[slot], e)) return;
+      remove_entry(entry_[slot]);
     }
-    key_[slot] = key;
-    tag_[slot] = t;
-    const Split sp = insert(root_, 0, key, t);
-    if (sp.right != kNil) {  // the root split: grow a level
-      const std::uint32_t r = new_inner();
-      Inner &n = inners_[r];
-      n.n = 2;
-      n.child[0] = root_;
-      n.count[0] = static_cast<std::uint32_t>(total_ + 1 - sp.right_count);
-      n.child[1] = sp.right;
-      n.count[1] = sp.right_count;
-      n.sep_key[1] = sp.sep_key;
-      n.sep_tag[1] = sp.sep_tag;
-      root_ = r;
-      ++height_;
-    }
-    in_[slot] = 1;
-    ++total_;
+    entry_[slot] = e;
+    in_[slot] = kIn;
+    add_entry(e);
   }
 
   /// Removes slot if present. O(log N).
   void erase(std::uint64_t slot) {
     if (!in_[slot]) return;
-    erase(root_, 0, key_[slot], tag_[slot]);
+    remove_entry(entry_[slot]);
     in_[slot] = 0;
-    --total_;
-    // Shrink: a root with one child is replaced by it.
-    while (height_ > 0 && inners_[root_].n <= 1) {
-      const std::uint32_t old = root_;
-      if (inners_[old].n == 1) {
-        root_ = inners_[old].child[0];
-      } else {
-        root_ = new_leaf();
-        height_ = 1;  // becomes 0 below
-      }
-      free_inner(old);
-      --height_;
-    }
   }
 
   /// The slot of rank r (1 = largest key), 1 <= r <= size(). O(log N).
@@ -168,20 +153,28 @@ class RankTree {
     if (!in_[slot])
       throw InvalidArgument("RankTree::rank_of: slot " + std::to_string(slot) +
                             " is not in the tree");
-    const double k = key_[slot];
-    const std::uint64_t t = tag_[slot];
+    const Entry &e = entry_[slot];
     std::uint64_t r = 0;
     std::uint32_t node = root_;
     for (std::uint32_t level = 0; level < height_; ++level) {
       const Inner &n = inners_[node];
-      const std::uint32_t i = child_for(n, k, t);
+      const std::uint32_t i = child_for(n, e);
       for (std::uint32_t j = 0; j < i; ++j) r += n.count[j];
       node = n.child[i];
     }
-    return r + position(leaves_[node], k, t) + 1;
+    return r + position(leaves_[node], e) + 1;
   }
 
  private:
+  static constexpr std::uint8_t kIn = 1;  // in_: the slot is in the tree
+  // Capacity from which the node pools ask for huge pages (the leaves then
+  // fill more than one 2 MB chunk).
+  static constexpr std::uint64_t kHugeFrom = std::uint64_t(1) << 17;
+
+  struct Entry {
+    double key;
+    std::uint64_t tag;  // tie tag; low 32 bits = slot
+  };
   // Arrays have one spare entry so that an insertion always fits before a
   // full node is split.
   struct Leaf {
@@ -202,17 +195,71 @@ class RankTree {
     double sep_key = 0.0;
     std::uint64_t sep_tag = 0;
   };
+  /// Nodes of one kind, addressed by a 32-bit index, in chunks of 2 MB that
+  /// never move (a reference to a node stays valid while others are made),
+  /// with a free list. Chunks rather than one heap block per node keep the
+  /// nodes on few pages; for a large tree they are advised as transparent
+  /// huge pages (where the system offers them), which cuts the TLB misses
+  /// of a descent.
+  template <class Node>
+  class Pool {
+   public:
+    static constexpr std::size_t kChunkBytes = std::size_t(2) << 20;
+    static constexpr std::uint32_t kPerChunk = kChunkBytes / sizeof(Node);
 
-  // (ka, ta) comes before (kb, tb): larger key first, then smaller tag.
-  static bool before(double ka, std::uint64_t ta, double kb, std::uint64_t tb) {
-    return ka > kb || (ka == kb && ta < tb);
+    explicit Pool(bool huge) : huge_(huge) {}
+    Node &operator[](std::uint32_t i) {
+      return chunks_[i / kPerChunk].get()[i % kPerChunk];
+    }
+    const Node &operator[](std::uint32_t i) const {
+      return chunks_[i / kPerChunk].get()[i % kPerChunk];
+    }
+    /// A node with n = 0 (other fields unset).
+    std::uint32_t make() {
+      if (!free_.empty()) {
+        const std::uint32_t i = free_.back();
+        free_.pop_back();
+        (*this)[i].n = 0;
+        return i;
+      }
+      if (made_ % kPerChunk == 0) {
+        void *p = std::aligned_alloc(kChunkBytes, kChunkBytes);
+        if (!p) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+        if (huge_) madvise(p, kChunkBytes, MADV_HUGEPAGE);
+#endif
+        chunks_.emplace_back(static_cast<Node *>(p));
+      }
+      new (&(*this)[made_]) Node;
+      return made_++;
+    }
+    void release(std::uint32_t i) { free_.push_back(i); }
+
+   private:
+    struct Free {
+      void operator()(Node *p) const { std::free(p); }
+    };
+    std::vector<std::unique_ptr<Node, Free>> chunks_;
+    std::vector<std::uint32_t> free_;
+    std::uint32_t made_ = 0;  // nodes ever made (the next fresh index)
+    bool huge_;
+  };
+
+  // a comes before b: larger key first, then smaller tag.
+  static bool before(const Entry &a, const Entry &b) {
+    return a.key > b.key || (a.key == b.key && a.tag < b.tag);
   }
-  // First position in leaf l whose entry is not before (k, s).
-  static std::uint32_t position(const Leaf &l, double k, std::uint64_t s) {
+  // a and b have the same place in the order (a set() from a to b is a
+  // no-op).
+  static bool same_place(const Entry &a, const Entry &b) {
+    return a.key == b.key && a.tag == b.tag;
+  }
+  // First position in leaf l whose entry is not before e.
+  static std::uint32_t position(const Leaf &l, const Entry &e) {
     std::uint32_t lo = 0, hi = l.n;
     while (lo < hi) {
       const std::uint32_t mid = (lo + hi) / 2;
-      if (before(l.key[mid], l.tag[mid], k, s)) {
+      if (before({l.key[mid], l.tag[mid]}, e)) {
         lo = mid + 1;
       } else {
         hi = mid;
@@ -220,12 +267,12 @@ class RankTree {
     }
     return lo;
   }
-  // The child whose range holds (k, s): the last i with sep_i <= (k, s).
-  static std::uint32_t child_for(const Inner &n, double k, std::uint64_t s) {
-    std::uint32_t lo = 1, hi = n.n;  // first i >= 1 with (k, s) before sep_i
+  // The child whose range holds e: the last i with sep_i <= e.
+  static std::uint32_t child_for(const Inner &n, const Entry &e) {
+    std::uint32_t lo = 1, hi = n.n;  // first i >= 1 with e before sep_i
     while (lo < hi) {
       const std::uint32_t mid = (lo + hi) / 2;
-      if (before(k, s, n.sep_key[mid], n.sep_tag[mid])) {
+      if (before(e, {n.sep_key[mid], n.sep_tag[mid]})) {
         hi = mid;
       } else {
         lo = mid + 1;
@@ -234,59 +281,70 @@ class RankTree {
     return lo - 1;
   }
 
-  std::uint32_t new_leaf() {
-    if (!free_leaves_.empty()) {
-      const std::uint32_t i = free_leaves_.back();
-      free_leaves_.pop_back();
-      leaves_[i].n = 0;
-      return i;
+  // Inserts e (not in the tree); a level is added when the root splits.
+  void add_entry(const Entry &e) {
+    const Split sp = insert(root_, 0, e);
+    if (sp.right != kNil) {
+      const std::uint32_t r = inners_.make();
+      Inner &n = inners_[r];
+      n.n = 2;
+      n.child[0] = root_;
+      n.count[0] = static_cast<std::uint32_t>(total_ + 1 - sp.right_count);
+      n.child[1] = sp.right;
+      n.count[1] = sp.right_count;
+      n.sep_key[1] = sp.sep_key;
+      n.sep_tag[1] = sp.sep_tag;
+      root_ = r;
+      ++height_;
     }
-    leaves_.emplace_back();
-    return static_cast<std::uint32_t>(leaves_.size() - 1);
+    ++total_;
   }
-  std::uint32_t new_inner() {
-    if (!free_inners_.empty()) {
-      const std::uint32_t i = free_inners_.back();
-      free_inners_.pop_back();
-      inners_[i].n = 0;
-      return i;
-    }
-    inners_.emplace_back();
-    return static_cast<std::uint32_t>(inners_.size() - 1);
-  }
-  void free_leaf(std::uint32_t i) { free_leaves_.push_back(i); }
-  void free_inner(std::uint32_t i) { free_inners_.push_back(i); }
 
-  Split insert(std::uint32_t node, std::uint32_t level, double k,
-               std::uint64_t s) {
+  // Removes e (in the tree); a root with one child is replaced by it.
+  void remove_entry(const Entry &e) {
+    erase(root_, 0, e);
+    --total_;
+    while (height_ > 0 && inners_[root_].n <= 1) {
+      const std::uint32_t old = root_;
+      if (inners_[old].n == 1) {
+        root_ = inners_[old].child[0];
+      } else {
+        root_ = leaves_.make();
+        height_ = 1;  // becomes 0 below
+      }
+      inners_.release(old);
+      --height_;
+    }
+  }
+
+  Split insert(std::uint32_t node, std::uint32_t level, const Entry &e) {
     Split out;
     if (level == height_) {
       Leaf &l = leaves_[node];
-      const std::uint32_t pos = position(l, k, s);
+      const std::uint32_t pos = position(l, e);
       for (std::uint32_t j = l.n; j > pos; --j) {
         l.key[j] = l.key[j - 1];
         l.tag[j] = l.tag[j - 1];
       }
-      l.key[pos] = k;
-      l.tag[pos] = s;
+      l.key[pos] = e.key;
+      l.tag[pos] = e.tag;
       if (++l.n <= kLeafCap) return out;
       // Split: the upper half moves to a new right leaf.
-      const std::uint32_t ri = new_leaf();
+      const std::uint32_t ri = leaves_.make();
       Leaf &r = leaves_[ri];
-      Leaf &left = leaves_[node];
-      const std::uint32_t keep = left.n / 2;
-      r.n = left.n - keep;
+      const std::uint32_t keep = l.n / 2;
+      r.n = l.n - keep;
       for (std::uint32_t j = 0; j < r.n; ++j) {
-        r.key[j] = left.key[keep + j];
-        r.tag[j] = left.tag[keep + j];
+        r.key[j] = l.key[keep + j];
+        r.tag[j] = l.tag[keep + j];
       }
-      left.n = keep;
+      l.n = keep;
       out = {ri, r.n, r.key[0], r.tag[0]};
       return out;
     }
     Inner &n = inners_[node];
-    const std::uint32_t i = child_for(n, k, s);
-    const Split sp = insert(n.child[i], level + 1, k, s);
+    const std::uint32_t i = child_for(n, e);
+    const Split sp = insert(n.child[i], level + 1, e);
     if (sp.right == kNil) {
       ++n.count[i];
       return out;
@@ -304,32 +362,30 @@ class RankTree {
     n.sep_key[i + 1] = sp.sep_key;
     n.sep_tag[i + 1] = sp.sep_tag;
     if (++n.n <= kInnerCap) return out;
-    const std::uint32_t ri = new_inner();
+    const std::uint32_t ri = inners_.make();
     Inner &r = inners_[ri];
-    Inner &left = inners_[node];
-    const std::uint32_t keep = left.n / 2;
-    r.n = left.n - keep;
+    const std::uint32_t keep = n.n / 2;
+    r.n = n.n - keep;
     std::uint32_t moved = 0;
     for (std::uint32_t j = 0; j < r.n; ++j) {
-      r.child[j] = left.child[keep + j];
-      r.count[j] = left.count[keep + j];
-      r.sep_key[j] = left.sep_key[keep + j];
-      r.sep_tag[j] = left.sep_tag[keep + j];
+      r.child[j] = n.child[keep + j];
+      r.count[j] = n.count[keep + j];
+      r.sep_key[j] = n.sep_key[keep + j];
+      r.sep_tag[j] = n.sep_tag[keep + j];
       moved += r.count[j];
     }
-    left.n = keep;
+    n.n = keep;
     out = {ri, moved, r.sep_key[0], r.sep_tag[0]};
     return out;
   }
 
-  // Removes (k, s), which is in the subtree; returns true when node is left
+  // Removes e, which is in the subtree; returns true when node is left
   // empty (the caller frees it).
-  bool erase(std::uint32_t node, std::uint32_t level, double k,
-             std::uint64_t s) {
+  bool erase(std::uint32_t node, std::uint32_t level, const Entry &e) {
     if (level == height_) {
       Leaf &l = leaves_[node];
-      const std::uint32_t pos = position(l, k, s);
-      require(pos < l.n && l.tag[pos] == s, "RankTree: corrupt tree");
+      const std::uint32_t pos = position(l, e);
+      require(pos < l.n && l.tag[pos] == e.tag, "RankTree: corrupt tree");
       for (std::uint32_t j = pos + 1; j < l.n; ++j) {
         l.key[j - 1] = l.key[j];
         l.tag[j - 1] = l.tag[j];
@@ -337,14 +393,14 @@ class RankTree {
       return --l.n == 0;
     }
     Inner &n = inners_[node];
-    const std::uint32_t i = child_for(n, k, s);
-    const bool empty = erase(n.child[i], level + 1, k, s);
+    const std::uint32_t i = child_for(n, e);
+    const bool empty = erase(n.child[i], level + 1, e);
     --n.count[i];
     if (empty) {
       if (level + 1 == height_) {
-        free_leaf(n.child[i]);
+        leaves_.release(n.child[i]);
       } else {
-        free_inner(n.child[i]);
+        inners_.release(n.child[i]);
       }
       remove_entry(n, i);
     } else if (level + 1 == height_ && n.n > 1 && n.count[i] < kLeafCap / 4) {
@@ -359,7 +415,7 @@ class RankTree {
         }
         la.n += lb.n;
         n.count[a] += n.count[a + 1];
-        free_leaf(n.child[a + 1]);
+        leaves_.release(n.child[a + 1]);
         remove_entry(n, a + 1);
       }
     }
@@ -376,12 +432,10 @@ class RankTree {
     --n.n;
   }
 
-  std::vector<double> key_;         // capacity: each slot's current key
-  std::vector<std::uint64_t> tag_;  // capacity: each slot's tie tag
-  std::vector<std::uint8_t> in_;    // capacity: 1 where a slot is in the tree
-  std::deque<Leaf> leaves_;
-  std::deque<Inner> inners_;
-  std::vector<std::uint32_t> free_leaves_, free_inners_;
+  std::vector<Entry> entry_;      // capacity: each slot's key and tie tag
+  std::vector<std::uint8_t> in_;  // capacity: kIn where a slot is in the tree
+  Pool<Leaf> leaves_;
+  Pool<Inner> inners_;
   std::uint32_t root_ = kNil;
   std::uint32_t height_ = 0;  // inner levels above the leaves
   std::uint64_t total_ = 0;
