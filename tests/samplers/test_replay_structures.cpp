@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <utility>
 #include <vector>
@@ -286,6 +287,164 @@ TEST_CASE("RankTree matches a full sort under random changes",
     in[i] = true;
   }
   check();
+}
+
+namespace {
+
+// Checks that two trees hold the same slots in the same order: size, every
+// slot's membership and key (bit for bit: set() keeps the sign of a zero
+// key as given), select(r) for every rank and rank_of(s) for every slot.
+void require_same_tree(const RankTree &got, const RankTree &want) {
+  REQUIRE(got.size() == want.size());
+  REQUIRE(got.levels() >= 1);
+  for (uint64_t s = 0; s < want.capacity(); ++s) {
+    REQUIRE(got.contains(s) == want.contains(s));
+    const double a = got.key(s), b = want.key(s);
+    REQUIRE(std::memcmp(&a, &b, sizeof a) == 0);
+    if (want.contains(s)) REQUIRE(got.rank_of(s) == want.rank_of(s));
+  }
+  for (uint64_t r = 1; r <= want.size(); ++r)
+    REQUIRE(got.select(r) == want.select(r));
+}
+
+}  // namespace
+
+TEST_CASE("RankTree::set_many leaves the order of set() called in turn",
+          "[samplers][structures]") {
+  // The reference applies each batch with one set() per element, in order;
+  // the tree under test with one set_many(). Batches repeat slots (the
+  // last key wins), re-key a slot to its current key (a no-op) or to the
+  // key of another slot, mix +0.0 and -0.0, change salts, and follow
+  // erase()s of slots they set again. The large case holds more than
+  // 131072 entries, where set_many warms its groups (RankTree::kWarmFrom),
+  // and both cases grow from empty (leaf and root splits) and drain
+  // (merges, a shrinking root) in between.
+  struct Case {
+    uint64_t cap;
+    int batches;
+    int check_every;
+    uint64_t distinct;  // keys drawn from 0 .. distinct-1 (ties when small)
+  };
+  const Case c = GENERATE(Case{300, 3000, 50, 12}, Case{20000, 800, 100, 500},
+                          Case{140000, 120, 40, 1u << 30});
+  RankTree want(c.cap), got(c.cap);
+  Rng rng(11);
+  std::vector<uint64_t> slot, salt, erased;
+  std::vector<double> key;
+  uint64_t next = 0, largest = 0;  // the filling cursor; the largest size
+  auto draw_key = [&]() -> double {
+    const double u = rng.uniform();
+    if (u < 0.05) return 0.0;
+    if (u < 0.10) return -0.0;
+    if (u < 0.25) {  // the current key of some slot
+      const uint64_t other = rng.below(c.cap);
+      if (want.contains(other)) return want.key(other);
+    }
+    return static_cast<double>(rng.below(c.distinct));
+  };
+  for (int b = 0; b < c.batches; ++b) {
+    // Phases: fill (mostly new slots), steady, drain (mostly erases),
+    // steady again.
+    const double phase = static_cast<double>(b) / c.batches;
+    const bool fill = phase < 0.3;
+    const bool drain = phase > 0.5 && phase < 0.7;
+    const uint64_t n =
+        rng.uniform() < 0.05 ? 1 + rng.below(2000) : 1 + rng.below(256);
+    slot.clear();
+    key.clear();
+    salt.clear();
+    const uint64_t pool = 1 + rng.below(c.cap);  // small pools repeat slots
+    for (uint64_t i = 0; i < n; ++i) {
+      uint64_t s = rng.below(pool);
+      if (i > 0 && rng.uniform() < 0.1) s = slot[rng.below(i)];  // repeat
+      if (!erased.empty() && rng.uniform() < 0.2)
+        s = erased[rng.below(erased.size())];
+      slot.push_back(s);
+      key.push_back(want.contains(s) && rng.uniform() < 0.1 ? want.key(s)
+                                                            : draw_key());
+      salt.push_back(rng.uniform() < 0.8 ? s % 3 : rng.below(3));
+    }
+    // Erase some slots first (both trees, the same way).
+    erased.clear();
+    const uint64_t erases = drain  ? 1 + 4 * c.cap / c.batches
+                            : fill ? 0
+                                   : rng.below(n / 4 + 1);
+    for (uint64_t i = 0; i < erases; ++i) {
+      const uint64_t s = rng.below(c.cap);
+      want.erase(s);
+      got.erase(s);
+      erased.push_back(s);
+    }
+    if (drain) {  // a drained tree sets few slots
+      slot.resize(std::min<std::size_t>(slot.size(), 8));
+      key.resize(slot.size());
+      salt.resize(slot.size());
+    }
+    if (fill) {  // and a filling tree sets the next slots, as a ring does
+      const uint64_t more = 1 + 4 * c.cap / c.batches;
+      for (uint64_t i = 0; i < more && next < c.cap; ++i, ++next) {
+        slot.push_back(next);
+        key.push_back(draw_key());
+        salt.push_back(1);
+      }
+    }
+    for (std::size_t i = 0; i < slot.size(); ++i)
+      want.set(slot[i], key[i], salt[i]);
+    got.set_many(slot.data(), key.data(), salt.data(), slot.size());
+    largest = std::max(largest, want.size());
+    if (b % c.check_every == 0 || b == c.batches - 1) {
+      INFO("batch " << b << " of " << slot.size() << " in a tree of "
+                    << want.size());
+      require_same_tree(got, want);
+    }
+  }
+  if (c.cap > 131072) REQUIRE(largest > 131072);
+  // Drain both completely, then refill with one batch.
+  for (uint64_t s = 0; s < c.cap; ++s) {
+    want.erase(s);
+    got.erase(s);
+  }
+  REQUIRE(got.size() == 0);
+  slot.clear();
+  key.clear();
+  for (uint64_t s = 0; s < c.cap; s += 2) {
+    slot.push_back(s);
+    key.push_back(static_cast<double>(s % 5));
+    want.set(s, key.back());
+  }
+  got.set_many(slot.data(), key.data(), nullptr, slot.size());  // salts 0
+  require_same_tree(got, want);
+}
+
+TEST_CASE(
+    "RankTree::set_many: a duplicate ends at its last key, an empty "
+    "batch and a NaN change nothing",
+    "[samplers][structures]") {
+  RankTree t(10);
+  for (uint64_t s = 0; s < 10; ++s) t.set(s, static_cast<double>(s));
+  // Slot 3 moves to the top and then to the bottom; slot 5 moves away and
+  // back to its own key.
+  const uint64_t slot[] = {3, 5, 3, 5};
+  const double key[] = {100.0, 50.0, -1.0, 5.0};
+  const uint64_t salt[] = {0, 0, 0, 0};
+  t.set_many(slot, key, salt, 4);
+  CHECK(t.size() == 10);
+  CHECK(t.key(3) == -1.0);
+  CHECK(t.rank_of(3) == 10);
+  CHECK(t.key(5) == 5.0);
+  CHECK(t.rank_of(5) == 5);  // keys 9 8 7 6 5 ...
+  CHECK(t.select(1) == 9);
+
+  t.set_many(slot, key, salt, 0);
+  CHECK(t.rank_of(3) == 10);
+
+  const uint64_t slot2[] = {0, 1};
+  const double key2[] = {1000.0, std::nan("")};
+  CHECK_THROWS_AS(t.set_many(slot2, key2, nullptr, 2), InvalidArgument);
+  CHECK(t.key(0) == 0.0);  // the valid first element was not applied
+  CHECK(t.select(1) == 9);
+  CHECK_THROWS_AS(t.set(0, std::nan("")), InvalidArgument);
+  CHECK(t.rank_of(0) == 9);
 }
 
 TEST_CASE("RankTree tie tags are unique, keep the slot and do not follow it",

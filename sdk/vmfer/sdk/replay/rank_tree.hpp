@@ -29,6 +29,7 @@
 // the tree, 16 bytes per slot for the tables.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -73,6 +74,7 @@ namespace vmfer::sdk::replay {
 ///   select(r)  descend, skipping whole children by their counts  O(log N)
 ///   set(s, k)  remove s's entry (found by its old key), insert (k, s):
 ///              counts adjusted on the two paths, full nodes split  O(log N)
+///   set_many   a batch of set()s with their cache misses overlapped
 ///
 /// Deletion frees empty nodes and merges a leaf that falls below a quarter
 /// full into a neighbour when both fit in one leaf; inner nodes are not
@@ -129,6 +131,75 @@ class RankTree {
     add_entry(e);
   }
 
+  /// The same as set(slots[i], keys[i], salts ? salts[i] : 0) for i = 0 ..
+  /// n-1 in that order, and leaves the same order, key() and contains()
+  /// (a slot given more than once ends with its last key), but faster for
+  /// a large tree. Throws before changing anything if a key is NaN.
+  ///
+  /// One set() is a removal and an insertion, each a descent from the root
+  /// to a leaf. At 1e6 slots the tree (about 40 MB) is far larger than the
+  /// caches, so every descent waits for several memory loads, one after the
+  /// other, and a batch of 256 waits for thousands of them in turn. Here the
+  /// batch is known in advance, so the waits can overlap:
+  ///
+  ///  1. Bookkeeping: the slots' entries are prefetched, then updated in
+  ///     batch order exactly as set() updates them, recording each distinct
+  ///     slot's entry from before the batch. Since the order depends only
+  ///     on the final set of entries (tags are unique), the tree then needs
+  ///     just one removal (the entry before the batch, if the slot was in
+  ///     the tree) and one insertion (its final entry) per slot whose entry
+  ///     changed its place; the intermediate entries of a slot given twice
+  ///     never enter the tree.
+  ///  2. The removals, then the insertions, are applied in groups of
+  ///     kGroup. Before a group is applied, all its operations walk down
+  ///     the tree together, one level at a time, and prefetch the node each
+  ///     of them will search at the next level (warm()). The loads of a
+  ///     level overlap, so the group waits about one memory latency per
+  ///     level instead of one per operation and level. The group is then
+  ///     applied by the ordinary removal and insertion, which find their
+  ///     nodes in the cache. A tree of fewer than kWarmFrom entries mostly
+  ///     sits in the cache already, and is not warmed.
+  ///
+  /// warm() only reads the tree, so the result is that of the same
+  /// removals and insertions done one by one, whatever their grouping.
+  void set_many(const std::uint64_t *slots, const double *keys,
+                const std::uint64_t *salts, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      require(!std::isnan(keys[i]), "RankTree::set_many: a key is NaN");
+      prefetch(&in_[slots[i]], 1);
+      prefetch(&entry_[slots[i]], sizeof(Entry));
+    }
+    touched_.reserve(n);  // the bookkeeping cannot fail halfway
+    removals_.reserve(n);
+    insertions_.reserve(n);
+    // 1. In batch order, as set() does it; kTouched marks a slot whose
+    // entry from before the batch is already in touched_.
+    touched_.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t s = slots[i];
+      const Entry e{keys[i], tag(s, salts ? salts[i] : 0)};
+      if (in_[s] && same_place(entry_[s], e)) continue;
+      if (!(in_[s] & kTouched)) touched_.push_back({s, in_[s] != 0, entry_[s]});
+      entry_[s] = e;
+      in_[s] = kIn | kTouched;
+    }
+    removals_.clear();
+    insertions_.clear();
+    for (const Touched &t : touched_) {
+      in_[t.slot] = kIn;
+      const Entry &now = entry_[t.slot];
+      // Back at its old place (the tree's copy may keep the other sign of
+      // a zero key, which compares equal and is never returned).
+      if (t.was_in && same_place(t.before, now)) continue;
+      if (t.was_in) removals_.push_back(t.before);
+      insertions_.push_back(now);
+    }
+    // 2. The tree.
+    const bool warmed = size() >= kWarmFrom;
+    apply(removals_, false, warmed);
+    apply(insertions_, true, warmed);
+  }
+
   /// Removes slot if present. O(log N).
   void erase(std::uint64_t slot) {
     if (!in_[slot]) return;
@@ -166,7 +237,14 @@ class RankTree {
   }
 
  private:
-  static constexpr std::uint8_t kIn = 1;  // in_: the slot is in the tree
+  static constexpr std::uint8_t kIn = 1;       // in_: the slot is in the tree
+  static constexpr std::uint8_t kTouched = 2;  // in_, only within set_many
+  // set_many: operations warmed and applied together (8 to 32 were about
+  // equally fast at 1e6 slots).
+  static constexpr std::size_t kGroup = 16;
+  // set_many warms groups from this many entries in the tree on (below,
+  // where the tree is a few MB, warming cost more than it saved).
+  static constexpr std::uint64_t kWarmFrom = std::uint64_t(1) << 17;
   // Capacity from which the node pools ask for huge pages (the leaves then
   // fill more than one 2 MB chunk).
   static constexpr std::uint64_t kHugeFrom = std::uint64_t(1) << 17;
@@ -176,7 +254,9 @@ class RankTree {
     std::uint64_t tag;  // tie tag; low 32 bits = slot
   };
   // Arrays have one spare entry so that an insertion always fits before a
-  // full node is split.
+  // full node is split. Inner nodes start with what a descent searches
+  // (n and the separator keys, the first 9 cache lines), so that warm()
+  // can prefetch just that.
   struct Leaf {
     std::uint32_t n = 0;
     double key[kLeafCap + 1];
@@ -184,10 +264,10 @@ class RankTree {
   };
   struct Inner {
     std::uint32_t n = 0;
+    double sep_key[kInnerCap + 1];  // separator of child i (i >= 1)
+    std::uint64_t sep_tag[kInnerCap + 1];
     std::uint32_t child[kInnerCap + 1];
     std::uint32_t count[kInnerCap + 1];  // entries below each child
-    double sep_key[kInnerCap + 1];       // separator of child i (i >= 1)
-    std::uint64_t sep_tag[kInnerCap + 1];
   };
   struct Split {
     std::uint32_t right = kNil;  // new right sibling, or kNil
@@ -195,6 +275,12 @@ class RankTree {
     double sep_key = 0.0;
     std::uint64_t sep_tag = 0;
   };
+  struct Touched {  // set_many: a slot and its entry before the batch
+    std::uint64_t slot;
+    bool was_in;
+    Entry before;
+  };
+
   /// Nodes of one kind, addressed by a 32-bit index, in chunks of 2 MB that
   /// never move (a reference to a node stays valid while others are made),
   /// with a free list. Chunks rather than one heap block per node keep the
@@ -279,6 +365,67 @@ class RankTree {
       }
     }
     return lo - 1;
+  }
+
+  // Asks the CPU to start loading the cache lines (64 bytes) that hold
+  // [p, p + bytes).
+  static void prefetch(const void *p, std::size_t bytes) {
+    const std::uintptr_t first = reinterpret_cast<std::uintptr_t>(p) >> 6;
+    const std::uintptr_t last =
+        (reinterpret_cast<std::uintptr_t>(p) + bytes - 1) >> 6;
+    for (std::uintptr_t line = first; line <= last; ++line)
+      prefetch_line(reinterpret_cast<const char *>(line << 6));
+  }
+  static void prefetch_line(const char *c) {
+#if defined(__GNUC__) || defined(__clang__)
+    __builtin_prefetch(c);
+    // The empty asm statement counts as a side effect. Without it g++ 12
+    // judges warm(), which only reads memory and prefetches, a pure
+    // function, and drops the calls to it (their result is unused).
+    asm volatile("" : : "r"(c));
+#else
+    (void)c;
+#endif
+  }
+
+  // Prefetches what the operations on e[0 .. m-1] (m <= kGroup) will read:
+  // they descend together, one level at a time, and the nodes of a level
+  // are all requested before the first of them is searched, so their cache
+  // misses overlap. Of an inner node that is n and the separator keys
+  // (searched; the tags are read only on equal keys) and, once the child is
+  // known, its count (which the operation changes); of a leaf, all of it
+  // (searched and shifted).
+  void warm(const Entry *e, std::size_t m) {
+    std::uint32_t node[kGroup];
+    for (std::size_t j = 0; j < m; ++j) node[j] = root_;
+    for (std::uint32_t level = 0; level < height_; ++level) {
+      for (std::size_t j = 0; j < m; ++j)
+        prefetch(&inners_[node[j]], offsetof(Inner, sep_tag));
+      for (std::size_t j = 0; j < m; ++j) {
+        const Inner &n = inners_[node[j]];
+        const std::uint32_t i = child_for(n, e[j]);
+        prefetch(&n.count[i], sizeof(n.count[i]));
+        node[j] = n.child[i];
+      }
+    }
+    for (std::size_t j = 0; j < m; ++j)
+      prefetch(&leaves_[node[j]], sizeof(Leaf));
+  }
+
+  // set_many: inserts (or removes) the entries ops, kGroup at a time, each
+  // group warmed first if warmed.
+  void apply(const std::vector<Entry> &ops, bool insert, bool warmed) {
+    for (std::size_t g = 0; g < ops.size(); g += kGroup) {
+      const std::size_t m = std::min(kGroup, ops.size() - g);
+      if (warmed) warm(&ops[g], m);
+      for (std::size_t j = g; j < g + m; ++j) {
+        if (insert) {
+          add_entry(ops[j]);
+        } else {
+          remove_entry(ops[j]);
+        }
+      }
+    }
   }
 
   // Inserts e (not in the tree); a level is added when the root splits.
@@ -439,6 +586,10 @@ class RankTree {
   std::uint32_t root_ = kNil;
   std::uint32_t height_ = 0;  // inner levels above the leaves
   std::uint64_t total_ = 0;
+  // set_many's work space (kept: batches no larger than an earlier one
+  // allocate nothing).
+  std::vector<Touched> touched_;
+  std::vector<Entry> removals_, insertions_;
 };
 
 /// C(r) = sum_{j=1..r} j^-alpha for r = 1 .. capacity, and exact draws of a
