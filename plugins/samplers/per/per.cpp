@@ -271,7 +271,10 @@ class PerRank final : public Sampler {
         tree_(setup_.capacity),
         cdf_(setup_.capacity, alpha_),
         beta_(beta0_),
-        rng_(setup_.seed) {
+        rng_(setup_.seed),
+        batch_slot_(setup_.max_batch_size),
+        batch_key_(setup_.max_batch_size),
+        batch_gen_(setup_.max_batch_size) {
     require_source("per-rank", ctx.setup, VMFER_FEEDBACK_TD_ERROR, kTdAdvice);
     setup_.sources = nullptr;  // valid only during create
     setup_.source_count = 0;
@@ -312,12 +315,19 @@ class PerRank final : public Sampler {
     const vmfer_feedback_td_error_t *td = td_error_block("per-rank", fb);
     if (!td)
       throw InvalidArgument("per-rank: update: feedback without TD errors");
+    // The samples whose transition is still stored, re-keyed in one batch
+    // (the same order as one set() each, with the cache misses overlapped).
+    uint32_t m = 0;
     for (uint32_t i = 0; i < fb.size; ++i) {
       if (!book_.current(fb.slot[i], fb.generation[i])) continue;
       const double key = std::fabs(td->abs_error[i]);  // sort key |delta_i|
-      tree_.set(fb.slot[i], key, fb.generation[i]);
+      batch_slot_[m] = fb.slot[i];
+      batch_key_[m] = key;
+      batch_gen_[m] = fb.generation[i];
+      ++m;
       max_key_ = std::max(max_key_, key);
     }
+    tree_.set_many(batch_slot_.data(), batch_key_.data(), batch_gen_.data(), m);
     if (tree_.size() == 0) return;
     host_.metric("beta", beta_);
     host_.metric("ess_frac", cdf_.ess_fraction(tree_.size()));
@@ -366,6 +376,10 @@ class PerRank final : public Sampler {
   double max_key_ = 1.0;
   double beta_;
   Rng rng_;
+  // max_batch_size each: the slots, keys and generations of one update().
+  std::vector<uint64_t> batch_slot_;
+  std::vector<double> batch_key_;
+  std::vector<uint64_t> batch_gen_;
 };
 
 }  // namespace

@@ -123,6 +123,8 @@ class VmfBase : public Sampler {
     setup_.source_count = 0;
     scratch_.resize(2 * static_cast<std::size_t>(action_dim_));
     fresh_.resize(setup_.max_batch_size);
+    batch_slot_.resize(setup_.max_batch_size);
+    batch_p_.resize(setup_.max_batch_size);
   }
 
   std::vector<std::string> feedback() const override {
@@ -174,12 +176,17 @@ class VmfBase : public Sampler {
       r_max = std::max(r_max, s.r);
       p_sum += s.priority;
     }
+    // The samples whose transition is still stored, in feedback order.
+    uint32_t m = 0;
     for (uint32_t i = 0; i < fb.size; ++i) {
       if (!book_.current(fb.slot[i], fb.generation[i])) continue;
-      store(fb.slot[i], fresh_[i]);
+      batch_slot_[m] = fb.slot[i];
+      batch_p_[m] = fresh_[i];
+      ++m;
       max_seen_ = seen_ ? std::max(max_seen_, fresh_[i]) : fresh_[i];
       seen_ = true;
     }
+    store_batch(m, batch_slot_.data(), batch_p_.data());
     const double n = fb.size;
     host_.metric("kappa_mean", k_sum / n);
     host_.metric("kappa_min", k_min);
@@ -194,6 +201,10 @@ class VmfBase : public Sampler {
  protected:
   /// Sets the priority p of a stored slot.
   virtual void store(uint64_t slot, double p) = 0;
+  /// The same as store(slot[i], p[i]) for i = 0 .. n-1 in that order.
+  virtual void store_batch(uint32_t n, const uint64_t *slot, const double *p) {
+    for (uint32_t i = 0; i < n; ++i) store(slot[i], p[i]);
+  }
   /// (Effective sample size of the current P) / N.
   virtual double ess_fraction() const = 0;
 
@@ -240,6 +251,9 @@ class VmfBase : public Sampler {
   Rng rng_;
   std::vector<double> scratch_;  // 2 d: vmf_fit's work space
   std::vector<double> fresh_;    // max_batch_size: p of each feedback sample
+  // max_batch_size each: the stored slots of one update() and their p.
+  std::vector<uint64_t> batch_slot_;
+  std::vector<double> batch_p_;
 };
 
 // ---------------------------------------------------------------------------
@@ -338,7 +352,8 @@ class VmfRank final : public VmfBase {
   explicit VmfRank(const SamplerContext &ctx)
       : VmfBase(rank_context("vmf-rank", ctx), "vmf-rank"),
         tree_(setup_.capacity),
-        cdf_(setup_.capacity, ctx.params.real("alpha")) {}
+        cdf_(setup_.capacity, ctx.params.real("alpha")),
+        batch_gen_(setup_.max_batch_size) {}
 
   void sample(uint32_t n, double, uint64_t *slot, float *weight) override {
     const uint64_t size = tree_.size();
@@ -383,13 +398,20 @@ class VmfRank final : public VmfBase {
     // Ties among equal p are broken by a hash of (slot, generation).
     tree_.set(slot, p, book_.generation(slot));
   }
+  void store_batch(uint32_t n, const uint64_t *slot, const double *p) override {
+    // One batch re-key: the same order as store() for each in turn, with
+    // the cache misses of the tree overlapped.
+    for (uint32_t i = 0; i < n; ++i) batch_gen_[i] = book_.generation(slot[i]);
+    tree_.set_many(slot, p, batch_gen_.data(), n);
+  }
   double ess_fraction() const override {
     return cdf_.ess_fraction(tree_.size());
   }
 
  private:
-  RankTree tree_;  // stored slots ordered by p descending
-  RankCdf cdf_;    // C(r) = sum_{j<=r} j^-alpha
+  RankTree tree_;                    // stored slots ordered by p descending
+  RankCdf cdf_;                      // C(r) = sum_{j<=r} j^-alpha
+  std::vector<uint64_t> batch_gen_;  // max_batch_size: store_batch's salts
 };
 
 }  // namespace
