@@ -12,6 +12,10 @@
 // Also times std::sort of N (priority, slot) pairs: the cost of the full
 // re-sort per actor update that rank-based sampling avoids.
 //
+// Last, the rank structure (RankTree) alone: select, draw + select, and
+// re-keying random slots with set() one at a time against set_many() of
+// batches of 256, in turns on the same tree.
+//
 // Usage: bench_samplers [iterations] [N ...]   (default 2000 1e5 1e6 2e6)
 #include <algorithm>
 #include <chrono>
@@ -139,7 +143,11 @@ Result run(const std::string &id, uint64_t n, int iterations) {
 
 /// The rank structure alone: N slots with uniform random keys, then
 /// nanoseconds per select(uniform rank), per draw + select with
-/// P ~ 1/rank, and per set(random slot, random key); and the tree's depth.
+/// P ~ 1/rank, and per slot re-keyed (random slot, random key) by set() and
+/// by set_many() of batches of 256; and the tree's depth. The two re-keys
+/// take turns on the same tree, a batch of 256 each (generated outside the
+/// timed region, the first of each pair alternating), so a slow spell of
+/// the machine affects both alike.
 void rank_tree_alone(uint64_t n) {
   using vmfer::sdk::replay::RankCdf;
   using vmfer::sdk::replay::RankTree;
@@ -155,12 +163,33 @@ void rank_tree_alone(uint64_t n) {
   for (int i = 0; i < reps; ++i)
     sink += tree.select(cdf.draw(rng.uniform(), n));
   auto c = Clock::now();
-  for (int i = 0; i < reps; ++i) tree.set(rng.below(n), rng.uniform());
-  auto d = Clock::now();
-  std::printf("| %llu | %u | %.0f | %.0f | %.0f |%s\n",
+  std::vector<uint64_t> slot(kBatch), salt(kBatch, 0);
+  std::vector<double> key(kBatch);
+  double single_s = 0.0, batch_s = 0.0;
+  uint64_t rekeyed = 0;  // slots re-keyed by each of the two
+  for (int round = 0; rekeyed < static_cast<uint64_t>(reps); ++round) {
+    rekeyed += kBatch;
+    const bool batch_first = round % 2 == 1;
+    for (bool batched : {batch_first, !batch_first}) {
+      for (uint32_t j = 0; j < kBatch; ++j) {
+        slot[j] = rng.below(n);
+        key[j] = rng.uniform();
+      }
+      const auto t0 = Clock::now();
+      if (batched) {
+        tree.set_many(slot.data(), key.data(), salt.data(), kBatch);
+      } else {
+        for (uint32_t j = 0; j < kBatch; ++j) tree.set(slot[j], key[j]);
+      }
+      (batched ? batch_s : single_s) += seconds(t0, Clock::now());
+    }
+  }
+  const double per_slot = 1e9 / static_cast<double>(rekeyed);
+  std::printf("| %llu | %u | %.0f | %.0f | %.0f | %.0f | %.2f |%s\n",
               static_cast<unsigned long long>(n), tree.levels(),
               seconds(a, b) * 1e9 / reps, seconds(b, c) * 1e9 / reps,
-              seconds(c, d) * 1e9 / reps, sink == 42 ? " " : "");
+              single_s * per_slot, batch_s * per_slot, batch_s / single_s,
+              sink == 42 ? " " : "");
 }
 
 /// Milliseconds of one std::sort of n (priority, slot) pairs, descending.
@@ -210,8 +239,9 @@ int main(int argc, char **argv) {
                 full_sort_ms(n));
   std::printf(
       "\n| RankTree alone: N | levels | select, uniform rank (ns) | draw + "
-      "select, P ~ 1/rank (ns) | set (ns) |\n");
-  std::printf("|---:|---:|---:|---:|---:|\n");
+      "select, P ~ 1/rank (ns) | set (ns) | set_many of 256 (ns per slot) | "
+      "set_many / set |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|---:|\n");
   for (uint64_t n : sizes) rank_tree_alone(n);
   return 0;
 }
