@@ -25,16 +25,24 @@
 //
 // Sampling a slot is therefore: r ~ RankCdf, slot = RankTree::select(r).
 // Memory: 17 bytes per slot plus 16 to 32 bytes per stored entry (leaves
-// between half and completely full) for the tree, 16 bytes per slot for the
-// tables.
+// between half and completely full; nodes are allocated in 2 MB chunks) for
+// the tree, 16 bytes per slot for the tables.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
-#include <deque>
+#include <cstdlib>
 #include <limits>
+#include <memory>
+#include <new>
 #include <string>
 #include <vector>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "../error.hpp"
 
@@ -52,7 +60,8 @@ namespace vmfer::sdk::replay {
 /// unique). The samplers pass the slot's generation as the salt, so every
 /// new transition gets a fresh pseudo-random place among its equals that is
 /// unrelated to its age, and the order is still exactly reproducible (see
-/// tag()).
+/// tag()). Because tags are unique, the order is a function of the set of
+/// (key, tag) entries alone, whatever sequence of operations built the tree.
 ///
 /// Leaves hold up to kLeafCap (key, tag) entries in rank order; inner nodes
 /// hold up to kInnerCap children with the number of entries below each
@@ -65,11 +74,12 @@ namespace vmfer::sdk::replay {
 ///   select(r)  descend, skipping whole children by their counts  O(log N)
 ///   set(s, k)  remove s's entry (found by its old key), insert (k, s):
 ///              counts adjusted on the two paths, full nodes split  O(log N)
+///   set_many   a batch of set()s with their cache misses overlapped
 ///
 /// Deletion frees empty nodes and merges a leaf that falls below a quarter
 /// full into a neighbour when both fit in one leaf; inner nodes are not
 /// rebalanced (deletion without rebalancing; depth only grows by root
-/// splits). Nodes live in std::deque pools (stable addresses) with free
+/// splits). Nodes live in pools of 2 MB chunks (stable addresses) with free
 /// lists, so nothing is allocated once the pools reach their working size.
 class RankTree {
  public:
@@ -79,9 +89,12 @@ class RankTree {
   static constexpr std::uint32_t kInnerCap = 64;
 
   explicit RankTree(std::uint64_t capacity)
-      : key_(capacity, 0.0), tag_(capacity, 0), in_(capacity, 0) {
+      : entry_(capacity, Entry{0.0, 0}),
+        in_(capacity, 0),
+        leaves_(capacity >= kHugeFrom),
+        inners_(capacity >= kHugeFrom) {
     require(capacity < kNil, "RankTree: capacity must be below 2^32 - 1");
-    root_ = new_leaf();
+    root_ = leaves_.make();
   }
 
   /// The tie tag of slot with salt: among equal keys, smaller tags rank
@@ -95,60 +108,103 @@ class RankTree {
     return (x & 0xffffffff00000000ULL) | (slot & 0xffffffffULL);
   }
 
-  std::uint64_t capacity() const { return key_.size(); }
+  std::uint64_t capacity() const { return in_.size(); }
   /// Number of slots in the tree (N).
   std::uint64_t size() const { return total_; }
   /// Levels from the root to the leaves (1 = the root is a leaf).
   std::uint32_t levels() const { return height_ + 1; }
   bool contains(std::uint64_t slot) const { return in_[slot] != 0; }
-  double key(std::uint64_t slot) const { return key_[slot]; }
+  double key(std::uint64_t slot) const { return entry_[slot].key; }
 
   /// Inserts slot with key and tie salt, or moves it there if present.
+  /// The key must not be NaN (it would have no place in the order).
   /// O(log N).
   void set(std::uint64_t slot, double key, std::uint64_t salt = 0) {
-    const std::uint64_t t = tag(slot, salt);
+    require(!std::isnan(key), "RankTree::set: the key is NaN");
+    const Entry e{key, tag(slot, salt)};
     if (in_[slot]) {
-      if (key_[slot] == key && tag_[slot] == t) return;
-      erase(slot);
+      if (same_place(entry_[slot], e)) return;
+      remove_entry(entry_[slot]);
     }
-    key_[slot] = key;
-    tag_[slot] = t;
-    const Split sp = insert(root_, 0, key, t);
-    if (sp.right != kNil) {  // the root split: grow a level
-      const std::uint32_t r = new_inner();
-      Inner &n = inners_[r];
-      n.n = 2;
-      n.child[0] = root_;
-      n.count[0] = static_cast<std::uint32_t>(total_ + 1 - sp.right_count);
-      n.child[1] = sp.right;
-      n.count[1] = sp.right_count;
-      n.sep_key[1] = sp.sep_key;
-      n.sep_tag[1] = sp.sep_tag;
-      root_ = r;
-      ++height_;
+    entry_[slot] = e;
+    in_[slot] = kIn;
+    add_entry(e);
+  }
+
+  /// The same as set(slots[i], keys[i], salts ? salts[i] : 0) for i = 0 ..
+  /// n-1 in that order, and leaves the same order, key() and contains()
+  /// (a slot given more than once ends with its last key), but faster for
+  /// a large tree. Throws before changing anything if a key is NaN.
+  ///
+  /// One set() is a removal and an insertion, each a descent from the root
+  /// to a leaf. At 1e6 slots the tree (about 40 MB) is far larger than the
+  /// caches, so every descent waits for several memory loads, one after the
+  /// other, and a batch of 256 waits for thousands of them in turn. Here the
+  /// batch is known in advance, so the waits can overlap:
+  ///
+  ///  1. Bookkeeping: the slots' entries are prefetched, then updated in
+  ///     batch order exactly as set() updates them, recording each distinct
+  ///     slot's entry from before the batch. Since the order depends only
+  ///     on the final set of entries (tags are unique), the tree then needs
+  ///     just one removal (the entry before the batch, if the slot was in
+  ///     the tree) and one insertion (its final entry) per slot whose entry
+  ///     changed its place; the intermediate entries of a slot given twice
+  ///     never enter the tree.
+  ///  2. The removals, then the insertions, are applied in groups of
+  ///     kGroup. Before a group is applied, all its operations walk down
+  ///     the tree together, one level at a time, and prefetch the node each
+  ///     of them will search at the next level (warm()). The loads of a
+  ///     level overlap, so the group waits about one memory latency per
+  ///     level instead of one per operation and level. The group is then
+  ///     applied by the ordinary removal and insertion, which find their
+  ///     nodes in the cache. A tree of fewer than kWarmFrom entries mostly
+  ///     sits in the cache already, and is not warmed.
+  ///
+  /// warm() only reads the tree, so the result is that of the same
+  /// removals and insertions done one by one, whatever their grouping.
+  void set_many(const std::uint64_t *slots, const double *keys,
+                const std::uint64_t *salts, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      require(!std::isnan(keys[i]), "RankTree::set_many: a key is NaN");
+      prefetch(&in_[slots[i]], 1);
+      prefetch(&entry_[slots[i]], sizeof(Entry));
     }
-    in_[slot] = 1;
-    ++total_;
+    touched_.reserve(n);  // the bookkeeping cannot fail halfway
+    removals_.reserve(n);
+    insertions_.reserve(n);
+    // 1. In batch order, as set() does it; kTouched marks a slot whose
+    // entry from before the batch is already in touched_.
+    touched_.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t s = slots[i];
+      const Entry e{keys[i], tag(s, salts ? salts[i] : 0)};
+      if (in_[s] && same_place(entry_[s], e)) continue;
+      if (!(in_[s] & kTouched)) touched_.push_back({s, in_[s] != 0, entry_[s]});
+      entry_[s] = e;
+      in_[s] = kIn | kTouched;
+    }
+    removals_.clear();
+    insertions_.clear();
+    for (const Touched &t : touched_) {
+      in_[t.slot] = kIn;
+      const Entry &now = entry_[t.slot];
+      // Back at its old place (the tree's copy may keep the other sign of
+      // a zero key, which compares equal and is never returned).
+      if (t.was_in && same_place(t.before, now)) continue;
+      if (t.was_in) removals_.push_back(t.before);
+      insertions_.push_back(now);
+    }
+    // 2. The tree.
+    const bool warmed = size() >= kWarmFrom;
+    apply(removals_, false, warmed);
+    apply(insertions_, true, warmed);
   }
 
   /// Removes slot if present. O(log N).
   void erase(std::uint64_t slot) {
     if (!in_[slot]) return;
-    erase(root_, 0, key_[slot], tag_[slot]);
+    remove_entry(entry_[slot]);
     in_[slot] = 0;
-    --total_;
-    // Shrink: a root with one child is replaced by it.
-    while (height_ > 0 && inners_[root_].n <= 1) {
-      const std::uint32_t old = root_;
-      if (inners_[old].n == 1) {
-        root_ = inners_[old].child[0];
-      } else {
-        root_ = new_leaf();
-        height_ = 1;  // becomes 0 below
-      }
-      free_inner(old);
-      --height_;
-    }
   }
 
   /// The slot of rank r (1 = largest key), 1 <= r <= size(). O(log N).
@@ -168,22 +224,39 @@ class RankTree {
     if (!in_[slot])
       throw InvalidArgument("RankTree::rank_of: slot " + std::to_string(slot) +
                             " is not in the tree");
-    const double k = key_[slot];
-    const std::uint64_t t = tag_[slot];
+    const Entry &e = entry_[slot];
     std::uint64_t r = 0;
     std::uint32_t node = root_;
     for (std::uint32_t level = 0; level < height_; ++level) {
       const Inner &n = inners_[node];
-      const std::uint32_t i = child_for(n, k, t);
+      const std::uint32_t i = child_for(n, e);
       for (std::uint32_t j = 0; j < i; ++j) r += n.count[j];
       node = n.child[i];
     }
-    return r + position(leaves_[node], k, t) + 1;
+    return r + position(leaves_[node], e) + 1;
   }
 
  private:
+  static constexpr std::uint8_t kIn = 1;       // in_: the slot is in the tree
+  static constexpr std::uint8_t kTouched = 2;  // in_, only within set_many
+  // set_many: operations warmed and applied together (8 to 32 were about
+  // equally fast at 1e6 slots).
+  static constexpr std::size_t kGroup = 16;
+  // set_many warms groups from this many entries in the tree on (below,
+  // where the tree is a few MB, warming cost more than it saved).
+  static constexpr std::uint64_t kWarmFrom = std::uint64_t(1) << 17;
+  // Capacity from which the node pools ask for huge pages (the leaves then
+  // fill more than one 2 MB chunk).
+  static constexpr std::uint64_t kHugeFrom = std::uint64_t(1) << 17;
+
+  struct Entry {
+    double key;
+    std::uint64_t tag;  // tie tag; low 32 bits = slot
+  };
   // Arrays have one spare entry so that an insertion always fits before a
-  // full node is split.
+  // full node is split. Inner nodes start with what a descent searches
+  // (n and the separator keys, the first 9 cache lines), so that warm()
+  // can prefetch just that.
   struct Leaf {
     std::uint32_t n = 0;
     double key[kLeafCap + 1];
@@ -191,10 +264,10 @@ class RankTree {
   };
   struct Inner {
     std::uint32_t n = 0;
+    double sep_key[kInnerCap + 1];  // separator of child i (i >= 1)
+    std::uint64_t sep_tag[kInnerCap + 1];
     std::uint32_t child[kInnerCap + 1];
     std::uint32_t count[kInnerCap + 1];  // entries below each child
-    double sep_key[kInnerCap + 1];       // separator of child i (i >= 1)
-    std::uint64_t sep_tag[kInnerCap + 1];
   };
   struct Split {
     std::uint32_t right = kNil;  // new right sibling, or kNil
@@ -202,17 +275,77 @@ class RankTree {
     double sep_key = 0.0;
     std::uint64_t sep_tag = 0;
   };
+  struct Touched {  // set_many: a slot and its entry before the batch
+    std::uint64_t slot;
+    bool was_in;
+    Entry before;
+  };
 
-  // (ka, ta) comes before (kb, tb): larger key first, then smaller tag.
-  static bool before(double ka, std::uint64_t ta, double kb, std::uint64_t tb) {
-    return ka > kb || (ka == kb && ta < tb);
+  /// Nodes of one kind, addressed by a 32-bit index, in chunks of 2 MB that
+  /// never move (a reference to a node stays valid while others are made),
+  /// with a free list. Chunks rather than one heap block per node keep the
+  /// nodes on few pages; for a large tree they are advised as transparent
+  /// huge pages (where the system offers them), which cuts the TLB misses
+  /// of a descent.
+  template <class Node>
+  class Pool {
+   public:
+    static constexpr std::size_t kChunkBytes = std::size_t(2) << 20;
+    static constexpr std::uint32_t kPerChunk = kChunkBytes / sizeof(Node);
+
+    explicit Pool(bool huge) : huge_(huge) {}
+    Node &operator[](std::uint32_t i) {
+      return chunks_[i / kPerChunk].get()[i % kPerChunk];
+    }
+    const Node &operator[](std::uint32_t i) const {
+      return chunks_[i / kPerChunk].get()[i % kPerChunk];
+    }
+    /// A node with n = 0 (other fields unset).
+    std::uint32_t make() {
+      if (!free_.empty()) {
+        const std::uint32_t i = free_.back();
+        free_.pop_back();
+        (*this)[i].n = 0;
+        return i;
+      }
+      if (made_ % kPerChunk == 0) {
+        void *p = std::aligned_alloc(kChunkBytes, kChunkBytes);
+        if (!p) throw std::bad_alloc();
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+        if (huge_) madvise(p, kChunkBytes, MADV_HUGEPAGE);
+#endif
+        chunks_.emplace_back(static_cast<Node *>(p));
+      }
+      new (&(*this)[made_]) Node;
+      return made_++;
+    }
+    void release(std::uint32_t i) { free_.push_back(i); }
+
+   private:
+    struct Free {
+      void operator()(Node *p) const { std::free(p); }
+    };
+    std::vector<std::unique_ptr<Node, Free>> chunks_;
+    std::vector<std::uint32_t> free_;
+    std::uint32_t made_ = 0;  // nodes ever made (the next fresh index)
+    bool huge_;
+  };
+
+  // a comes before b: larger key first, then smaller tag.
+  static bool before(const Entry &a, const Entry &b) {
+    return a.key > b.key || (a.key == b.key && a.tag < b.tag);
   }
-  // First position in leaf l whose entry is not before (k, s).
-  static std::uint32_t position(const Leaf &l, double k, std::uint64_t s) {
+  // a and b have the same place in the order (a set() from a to b is a
+  // no-op).
+  static bool same_place(const Entry &a, const Entry &b) {
+    return a.key == b.key && a.tag == b.tag;
+  }
+  // First position in leaf l whose entry is not before e.
+  static std::uint32_t position(const Leaf &l, const Entry &e) {
     std::uint32_t lo = 0, hi = l.n;
     while (lo < hi) {
       const std::uint32_t mid = (lo + hi) / 2;
-      if (before(l.key[mid], l.tag[mid], k, s)) {
+      if (before({l.key[mid], l.tag[mid]}, e)) {
         lo = mid + 1;
       } else {
         hi = mid;
@@ -220,12 +353,12 @@ class RankTree {
     }
     return lo;
   }
-  // The child whose range holds (k, s): the last i with sep_i <= (k, s).
-  static std::uint32_t child_for(const Inner &n, double k, std::uint64_t s) {
-    std::uint32_t lo = 1, hi = n.n;  // first i >= 1 with (k, s) before sep_i
+  // The child whose range holds e: the last i with sep_i <= e.
+  static std::uint32_t child_for(const Inner &n, const Entry &e) {
+    std::uint32_t lo = 1, hi = n.n;  // first i >= 1 with e before sep_i
     while (lo < hi) {
       const std::uint32_t mid = (lo + hi) / 2;
-      if (before(k, s, n.sep_key[mid], n.sep_tag[mid])) {
+      if (before(e, {n.sep_key[mid], n.sep_tag[mid]})) {
         hi = mid;
       } else {
         lo = mid + 1;
@@ -234,59 +367,131 @@ class RankTree {
     return lo - 1;
   }
 
-  std::uint32_t new_leaf() {
-    if (!free_leaves_.empty()) {
-      const std::uint32_t i = free_leaves_.back();
-      free_leaves_.pop_back();
-      leaves_[i].n = 0;
-      return i;
-    }
-    leaves_.emplace_back();
-    return static_cast<std::uint32_t>(leaves_.size() - 1);
+  // Asks the CPU to start loading the cache lines (64 bytes) that hold
+  // [p, p + bytes).
+  static void prefetch(const void *p, std::size_t bytes) {
+    const std::uintptr_t first = reinterpret_cast<std::uintptr_t>(p) >> 6;
+    const std::uintptr_t last =
+        (reinterpret_cast<std::uintptr_t>(p) + bytes - 1) >> 6;
+    for (std::uintptr_t line = first; line <= last; ++line)
+      prefetch_line(reinterpret_cast<const char *>(line << 6));
   }
-  std::uint32_t new_inner() {
-    if (!free_inners_.empty()) {
-      const std::uint32_t i = free_inners_.back();
-      free_inners_.pop_back();
-      inners_[i].n = 0;
-      return i;
-    }
-    inners_.emplace_back();
-    return static_cast<std::uint32_t>(inners_.size() - 1);
+  static void prefetch_line(const char *c) {
+#if defined(__GNUC__) || defined(__clang__)
+    __builtin_prefetch(c);
+    // The empty asm statement counts as a side effect. Without it g++ 12
+    // judges warm(), which only reads memory and prefetches, a pure
+    // function, and drops the calls to it (their result is unused).
+    asm volatile("" : : "r"(c));
+#else
+    (void)c;
+#endif
   }
-  void free_leaf(std::uint32_t i) { free_leaves_.push_back(i); }
-  void free_inner(std::uint32_t i) { free_inners_.push_back(i); }
 
-  Split insert(std::uint32_t node, std::uint32_t level, double k,
-               std::uint64_t s) {
+  // Prefetches what the operations on e[0 .. m-1] (m <= kGroup) will read:
+  // they descend together, one level at a time, and the nodes of a level
+  // are all requested before the first of them is searched, so their cache
+  // misses overlap. Of an inner node that is n and the separator keys
+  // (searched; the tags are read only on equal keys) and, once the child is
+  // known, its count (which the operation changes); of a leaf, all of it
+  // (searched and shifted).
+  void warm(const Entry *e, std::size_t m) {
+    std::uint32_t node[kGroup];
+    for (std::size_t j = 0; j < m; ++j) node[j] = root_;
+    for (std::uint32_t level = 0; level < height_; ++level) {
+      for (std::size_t j = 0; j < m; ++j)
+        prefetch(&inners_[node[j]], offsetof(Inner, sep_tag));
+      for (std::size_t j = 0; j < m; ++j) {
+        const Inner &n = inners_[node[j]];
+        const std::uint32_t i = child_for(n, e[j]);
+        prefetch(&n.count[i], sizeof(n.count[i]));
+        node[j] = n.child[i];
+      }
+    }
+    for (std::size_t j = 0; j < m; ++j)
+      prefetch(&leaves_[node[j]], sizeof(Leaf));
+  }
+
+  // set_many: inserts (or removes) the entries ops, kGroup at a time, each
+  // group warmed first if warmed.
+  void apply(const std::vector<Entry> &ops, bool insert, bool warmed) {
+    for (std::size_t g = 0; g < ops.size(); g += kGroup) {
+      const std::size_t m = std::min(kGroup, ops.size() - g);
+      if (warmed) warm(&ops[g], m);
+      for (std::size_t j = g; j < g + m; ++j) {
+        if (insert) {
+          add_entry(ops[j]);
+        } else {
+          remove_entry(ops[j]);
+        }
+      }
+    }
+  }
+
+  // Inserts e (not in the tree); a level is added when the root splits.
+  void add_entry(const Entry &e) {
+    const Split sp = insert(root_, 0, e);
+    if (sp.right != kNil) {
+      const std::uint32_t r = inners_.make();
+      Inner &n = inners_[r];
+      n.n = 2;
+      n.child[0] = root_;
+      n.count[0] = static_cast<std::uint32_t>(total_ + 1 - sp.right_count);
+      n.child[1] = sp.right;
+      n.count[1] = sp.right_count;
+      n.sep_key[1] = sp.sep_key;
+      n.sep_tag[1] = sp.sep_tag;
+      root_ = r;
+      ++height_;
+    }
+    ++total_;
+  }
+
+  // Removes e (in the tree); a root with one child is replaced by it.
+  void remove_entry(const Entry &e) {
+    erase(root_, 0, e);
+    --total_;
+    while (height_ > 0 && inners_[root_].n <= 1) {
+      const std::uint32_t old = root_;
+      if (inners_[old].n == 1) {
+        root_ = inners_[old].child[0];
+      } else {
+        root_ = leaves_.make();
+        height_ = 1;  // becomes 0 below
+      }
+      inners_.release(old);
+      --height_;
+    }
+  }
+
+  Split insert(std::uint32_t node, std::uint32_t level, const Entry &e) {
     Split out;
     if (level == height_) {
       Leaf &l = leaves_[node];
-      const std::uint32_t pos = position(l, k, s);
+      const std::uint32_t pos = position(l, e);
       for (std::uint32_t j = l.n; j > pos; --j) {
         l.key[j] = l.key[j - 1];
         l.tag[j] = l.tag[j - 1];
       }
-      l.key[pos] = k;
-      l.tag[pos] = s;
+      l.key[pos] = e.key;
+      l.tag[pos] = e.tag;
       if (++l.n <= kLeafCap) return out;
       // Split: the upper half moves to a new right leaf.
-      const std::uint32_t ri = new_leaf();
+      const std::uint32_t ri = leaves_.make();
       Leaf &r = leaves_[ri];
-      Leaf &left = leaves_[node];
-      const std::uint32_t keep = left.n / 2;
-      r.n = left.n - keep;
+      const std::uint32_t keep = l.n / 2;
+      r.n = l.n - keep;
       for (std::uint32_t j = 0; j < r.n; ++j) {
-        r.key[j] = left.key[keep + j];
-        r.tag[j] = left.tag[keep + j];
+        r.key[j] = l.key[keep + j];
+        r.tag[j] = l.tag[keep + j];
       }
-      left.n = keep;
+      l.n = keep;
       out = {ri, r.n, r.key[0], r.tag[0]};
       return out;
     }
     Inner &n = inners_[node];
-    const std::uint32_t i = child_for(n, k, s);
-    const Split sp = insert(n.child[i], level + 1, k, s);
+    const std::uint32_t i = child_for(n, e);
+    const Split sp = insert(n.child[i], level + 1, e);
     if (sp.right == kNil) {
       ++n.count[i];
       return out;
@@ -304,32 +509,30 @@ class RankTree {
     n.sep_key[i + 1] = sp.sep_key;
     n.sep_tag[i + 1] = sp.sep_tag;
     if (++n.n <= kInnerCap) return out;
-    const std::uint32_t ri = new_inner();
+    const std::uint32_t ri = inners_.make();
     Inner &r = inners_[ri];
-    Inner &left = inners_[node];
-    const std::uint32_t keep = left.n / 2;
-    r.n = left.n - keep;
+    const std::uint32_t keep = n.n / 2;
+    r.n = n.n - keep;
     std::uint32_t moved = 0;
     for (std::uint32_t j = 0; j < r.n; ++j) {
-      r.child[j] = left.child[keep + j];
-      r.count[j] = left.count[keep + j];
-      r.sep_key[j] = left.sep_key[keep + j];
-      r.sep_tag[j] = left.sep_tag[keep + j];
+      r.child[j] = n.child[keep + j];
+      r.count[j] = n.count[keep + j];
+      r.sep_key[j] = n.sep_key[keep + j];
+      r.sep_tag[j] = n.sep_tag[keep + j];
       moved += r.count[j];
     }
-    left.n = keep;
+    n.n = keep;
     out = {ri, moved, r.sep_key[0], r.sep_tag[0]};
     return out;
   }
 
-  // Removes (k, s), which is in the subtree; returns true when node is left
+  // Removes e, which is in the subtree; returns true when node is left
   // empty (the caller frees it).
-  bool erase(std::uint32_t node, std::uint32_t level, double k,
-             std::uint64_t s) {
+  bool erase(std::uint32_t node, std::uint32_t level, const Entry &e) {
     if (level == height_) {
       Leaf &l = leaves_[node];
-      const std::uint32_t pos = position(l, k, s);
-      require(pos < l.n && l.tag[pos] == s, "RankTree: corrupt tree");
+      const std::uint32_t pos = position(l, e);
+      require(pos < l.n && l.tag[pos] == e.tag, "RankTree: corrupt tree");
       for (std::uint32_t j = pos + 1; j < l.n; ++j) {
         l.key[j - 1] = l.key[j];
         l.tag[j - 1] = l.tag[j];
@@ -337,14 +540,14 @@ class RankTree {
       return --l.n == 0;
     }
     Inner &n = inners_[node];
-    const std::uint32_t i = child_for(n, k, s);
-    const bool empty = erase(n.child[i], level + 1, k, s);
+    const std::uint32_t i = child_for(n, e);
+    const bool empty = erase(n.child[i], level + 1, e);
     --n.count[i];
     if (empty) {
       if (level + 1 == height_) {
-        free_leaf(n.child[i]);
+        leaves_.release(n.child[i]);
       } else {
-        free_inner(n.child[i]);
+        inners_.release(n.child[i]);
       }
       remove_entry(n, i);
     } else if (level + 1 == height_ && n.n > 1 && n.count[i] < kLeafCap / 4) {
@@ -359,7 +562,7 @@ class RankTree {
         }
         la.n += lb.n;
         n.count[a] += n.count[a + 1];
-        free_leaf(n.child[a + 1]);
+        leaves_.release(n.child[a + 1]);
         remove_entry(n, a + 1);
       }
     }
@@ -376,15 +579,17 @@ class RankTree {
     --n.n;
   }
 
-  std::vector<double> key_;         // capacity: each slot's current key
-  std::vector<std::uint64_t> tag_;  // capacity: each slot's tie tag
-  std::vector<std::uint8_t> in_;    // capacity: 1 where a slot is in the tree
-  std::deque<Leaf> leaves_;
-  std::deque<Inner> inners_;
-  std::vector<std::uint32_t> free_leaves_, free_inners_;
+  std::vector<Entry> entry_;      // capacity: each slot's key and tie tag
+  std::vector<std::uint8_t> in_;  // capacity: kIn where a slot is in the tree
+  Pool<Leaf> leaves_;
+  Pool<Inner> inners_;
   std::uint32_t root_ = kNil;
   std::uint32_t height_ = 0;  // inner levels above the leaves
   std::uint64_t total_ = 0;
+  // set_many's work space (kept: batches no larger than an earlier one
+  // allocate nothing).
+  std::vector<Touched> touched_;
+  std::vector<Entry> removals_, insertions_;
 };
 
 /// C(r) = sum_{j=1..r} j^-alpha for r = 1 .. capacity, and exact draws of a
