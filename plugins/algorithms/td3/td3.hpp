@@ -115,9 +115,8 @@ class Td3 final : public sdk::nn::ActorCritic {
     actor_target_ = actor_;
     actor_opt_ = sdk::nn::Adam(actor_.num_params(), {float(cfg_.actor_lr)});
     make_critics();
-    const std::size_t an = std::size_t(act_dim_) * max_batch_;
-    tanh_.assign(an, 0.0f);
-    head_grad_.assign(an, 0.0f);
+    head_ = sdk::nn::TanhBox(act_dim_, max_batch_, scale_, center_);
+    head_grad_.assign(std::size_t(act_dim_) * max_batch_, 0.0f);
   }
 
   bool actor_update_due() override {
@@ -131,7 +130,7 @@ class Td3 final : public sdk::nn::ActorCritic {
   // to the box; evaluation policy: mu(s).
   void act_batch(const float *obs, int n, bool deterministic,
                  float *action_out) override {
-    policy(obs, n, actor_, action_out, nullptr);
+    policy(obs, n, actor_, action_out, false);
     if (deterministic) return;
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < act_dim_; ++j) {
@@ -145,7 +144,7 @@ class Td3 final : public sdk::nn::ActorCritic {
     const int n = int(b.size);
     // a' = clip(mu'(s') + clip(sigma eps, -c, c) .* scale, low, high)
     float *next_action = action_.data();
-    policy(b.next_obs, n, actor_target_, next_action, nullptr);
+    policy(b.next_obs, n, actor_target_, next_action, false);
     const float sigma = float(cfg_.policy_noise), clip = float(cfg_.noise_clip);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < act_dim_; ++j) {
@@ -169,7 +168,7 @@ class Td3 final : public sdk::nn::ActorCritic {
                   float *weights_out, bool train) override {
     const int n = int(b.size);
     // a_i = mu(s_i), keeping tanh(f(s_i)) for the backward pass.
-    policy(b.obs, n, actor_, action_.data(), tanh_.data());
+    policy(b.obs, n, actor_, action_.data(), true);
     // g_k = dQ_k/da at a = mu(s): one backward pass per critic.
     const int K = num_critics();
     const float *grads =
@@ -187,12 +186,9 @@ class Td3 final : public sdk::nn::ActorCritic {
     if (!train) return;
     // dL_mu/dz = -(1/n) g_1 .* scale .* (1 - tanh(z)^2), z = the actor output
     const float inv_n = 1.0f / float(n);
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < act_dim_; ++j) {
-        const std::size_t at = std::size_t(i) * act_dim_ + j;
-        const float t = tanh_[at];
-        head_grad_[at] = -inv_n * grads[at] * scale_[j] * (1.0f - t * t);
-      }
+    for (std::size_t at = 0; at < std::size_t(n) * act_dim_; ++at)
+      head_grad_[at] = -inv_n * grads[at];  // dL_mu/da, from Q_1
+    head_.backward(head_grad_.data(), n, head_grad_.data());
     actor_.backward(n, head_grad_.data(), /*param_grads=*/true);
     actor_opt_.step(actor_.params(), actor_.grads());
     // theta' <- (1 - tau) theta' + tau theta, for the actor and every critic.
@@ -206,27 +202,24 @@ class Td3 final : public sdk::nn::ActorCritic {
     parts(actor_, actor_target_, actor_opt_, critics_);
   }
 
-  // a = center + scale .* tanh(net(obs)) for n <= max_batch columns; keeps
-  // tanh(net(obs)) in tanh_out when not nullptr.
+  // a = center + scale .* tanh(net(obs)) for n <= max_batch columns (the
+  // head, sdk/nn/tanh_box.hpp); keep = true keeps tanh(net(obs)) for the
+  // head's backward pass.
   void policy(const float *obs, int n, sdk::nn::Mlp &net, float *action_out,
-              float *tanh_out) {
+              bool keep) {
     std::memcpy(net.input(), obs, sizeof(float) * std::size_t(n) * obs_dim_);
     net.forward(n);
-    const float *z = net.output();
-    for (int i = 0; i < n; ++i)
-      for (int j = 0; j < act_dim_; ++j) {
-        const std::size_t at = std::size_t(i) * act_dim_ + j;
-        const float t = std::tanh(z[at]);
-        if (tanh_out) tanh_out[at] = t;
-        action_out[at] = center_[j] + scale_[j] * t;
-      }
+    if (keep)
+      head_.forward(net.output(), n, action_out);
+    else
+      head_.apply(net.output(), n, action_out);
   }
 
   Config cfg_;
   sdk::nn::Mlp actor_, actor_target_;
   sdk::nn::Adam actor_opt_;
-  // Scratch, sized once: A x max_batch each.
-  std::vector<float> tanh_, head_grad_;
+  sdk::nn::TanhBox head_;         // a = center + scale .* tanh(z)
+  std::vector<float> head_grad_;  // A x max_batch: dL/da, then dL/dz
 };
 
 }  // namespace vmfer::plugins
