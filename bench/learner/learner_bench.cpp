@@ -1,10 +1,12 @@
 // learner_bench: gradient updates per second of td3 and sac at Hopper sizes
 // (obs 11, action 3) and HalfCheetah sizes (obs 17, action 6), 256-256
-// networks, batch 256, K = 2, against the machine's float GEMM rate at
-// 256 x 256 x 256 measured in the same run.
+// networks, batch 256, K = 2, and of redq with its paper's ensemble (N = 10
+// critics, M = 2 in the target, G = 20 critic updates per actor update),
+// against the machine's float GEMM rate at 256 x 256 x 256 measured in the
+// same run.
 //
 //   learner_bench [--threads N[,M...]] [--seconds S] [--repeat R]
-//                 [--alg td3|sac] [--task hopper|halfcheetah] [--actor
+//                 [--alg td3|sac|redq] [--task hopper|halfcheetah] [--actor
 //                 plain|vmf]
 //
 // --threads is the setup's num_threads (run.threads); with a list, e.g.
@@ -22,12 +24,14 @@
 // S seconds, and the GEMM rate is re-measured before every configuration
 // (its best over the run is the reference).
 //
-// One "update" is what the host does per environment step: update_critic on
-// a batch and, when actor_update_due(), the actor step. Two actor modes:
-// "plain" (update_actor) and "vmf" (update_actor_with_gradients: all K
-// action gradients, the extra critic pass of vMFER). The GFLOP of an update
-// are counted from the layer shapes (2 m n k per product, matrix products
-// only); "of GEMM" is the achieved GFLOP/s over the measured GEMM rate.
+// One "update" is update_critic on a batch and, when actor_update_due(), the
+// actor step: what the host does per environment step for td3 and sac, and
+// one G-th of an environment step for redq (env steps/s = updates/s / 20). Two
+// actor modes: "plain" (update_actor) and "vmf" (update_actor_with_gradients:
+// all K action gradients, the extra critic pass of vMFER). The GFLOP of an
+// update are counted from the layer shapes (2 m n k per product, matrix
+// products only); "of GEMM" is the achieved GFLOP/s over the measured GEMM
+// rate.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -36,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "../../plugins/algorithms/redq/redq.hpp"
 #include "../../plugins/algorithms/sac/sac.hpp"
 #include "../../plugins/algorithms/td3/td3.hpp"
 
@@ -96,28 +101,40 @@ struct Case {
   uint32_t obs, act;
 };
 
+// The algorithms timed, with their ensembles: K critics, M of them in the
+// target, one actor step per `actor_every` critic steps.
+struct Alg {
+  const char *name;
+  int K, M, actor_every;
+};
+constexpr Alg kAlgs[] = {
+    {"td3", 2, 2, 2}, {"sac", 2, 2, 1}, {"redq", 10, 2, 20}};
+
 // FLOPs per update (one critic step + actor steps amortised).
-double update_flops(bool td3, bool vmf, const Case &c, int n, int K) {
+double update_flops(const Alg &alg, bool vmf, const Case &c, int n) {
+  const bool td3 = !std::strcmp(alg.name, "td3");
+  const int K = alg.K;
   const MlpFlops critic{{int(c.obs + c.act), 256, 256, 1}};
   const MlpFlops actor{{int(c.obs), 256, 256, int(td3 ? c.act : 2 * c.act)}};
-  // Critic step: the next action (target actor or policy), K target
+  // Critic step: the next action (target actor or policy), M target
   // critics, K critics forward + backward with parameter gradients.
   double f =
-      actor.forward(n) + K * critic.forward(n) +
+      actor.forward(n) + alg.M * critic.forward(n) +
       K * (critic.forward(n) + critic.back_params(n) + critic.back_hidden(n));
   // Actor step: actor forward, critics forward + input gradient (TD3 plain:
-  // Q_1 only; SAC and vMF: all K), actor backward without input gradient.
+  // Q_1 only; SAC, REDQ and vMF: all K), actor backward without input
+  // gradient.
   const int passes = (td3 && !vmf) ? 1 : K;
   const double a = actor.forward(n) +
                    passes * (critic.forward(n) + critic.back_hidden(n) +
                              critic.back_input(n, int(c.act))) +
                    actor.back_params(n) + actor.back_hidden(n);
-  return f + (td3 ? a / 2 : a);
+  return f + a / alg.actor_every;
 }
 
 template <class A>
 double run(A &alg, const vmfer_batch_t &batch, bool vmf, int K, double budget,
-           long &count) {
+           long &count, int chunk) {
   std::vector<float> td(batch.size),
       grads(std::size_t(K) * batch.size * batch.action_dim);
   std::vector<float> weights(std::size_t(K) * batch.size);
@@ -130,13 +147,14 @@ double run(A &alg, const vmfer_batch_t &batch, bool vmf, int K, double budget,
         alg.update_actor(batch);
     }
   };
-  for (int i = 0; i < 20; ++i) step();
+  // Whole actor periods: chunk is a multiple of the algorithm's.
+  for (int i = 0; i < 2 * chunk; ++i) step();
   count = 0;
   const auto t0 = Clock::now();
   double t = 0;
   do {
-    for (int i = 0; i < 10; ++i) step();
-    count += 10;
+    for (int i = 0; i < chunk; ++i) step();
+    count += chunk;
     t = seconds_since(t0);
   } while (t < budget);
   return count / t;
@@ -202,7 +220,7 @@ int main(int argc, char **argv) {
   vmfer_host_t host{};
   host.metric = [](const vmfer_host_t *, const char *, double) {};
   host.log = [](const vmfer_host_t *, int32_t, const char *) {};
-  const int n = 256, K = 2;
+  const int n = 256;
   for (const Case c : {Case{"hopper", 11, 3}, Case{"halfcheetah", 17, 6}}) {
     std::vector<float> low(c.act, -1.0f), high(c.act, 1.0f);
     vmfer_algorithm_setup_t setup{c.obs,       c.act, low.data(), high.data(),
@@ -217,9 +235,9 @@ int main(int argc, char **argv) {
     const vmfer_batch_t batch{uint32_t(n), c.obs,      c.act,      0,
                               obs.data(),  act.data(), rew.data(), next.data(),
                               term.data(), nullptr,    nullptr};
-    for (bool td3 : {true, false})
+    for (const Alg &a : kAlgs)
       for (bool vmf : {false, true}) {
-        const char *alg_name = td3 ? "td3" : "sac";
+        const char *alg_name = a.name;
         const char *actor_name = vmf ? "vmf" : "plain";
         if ((!only_alg.empty() && only_alg != alg_name) ||
             (!only_task.empty() && only_task != c.task) ||
@@ -232,18 +250,23 @@ int main(int argc, char **argv) {
             setup.num_threads = uint32_t(threads[t]);
             long count = 0;
             double ups = 0;
-            if (td3) {
+            const int chunk = a.actor_every > 10 ? a.actor_every : 10;
+            if (a.name == std::string("td3")) {
               plugins::Td3 alg(setup, plugins::Td3::Config{}, sdk::Host(&host));
-              ups = run(alg, batch, vmf, K, budget, count);
-            } else {
+              ups = run(alg, batch, vmf, a.K, budget, count, chunk);
+            } else if (a.name == std::string("sac")) {
               plugins::Sac alg(setup, plugins::Sac::Config{}, sdk::Host(&host));
-              ups = run(alg, batch, vmf, K, budget, count);
+              ups = run(alg, batch, vmf, a.K, budget, count, chunk);
+            } else {
+              plugins::Redq alg(setup, plugins::Redq::Config{},
+                                sdk::Host(&host));
+              ups = run(alg, batch, vmf, a.K, budget, count, chunk);
             }
             best[t] = std::max(best[t], ups);
           }
         }
-        rows.push_back({td3 ? "td3" : "sac", c.task, vmf, best,
-                        update_flops(td3, vmf, c, n, K) / 1e9});
+        rows.push_back(
+            {a.name, c.task, vmf, best, update_flops(a, vmf, c, n) / 1e9});
       }
   }
   if (measure_gemm)
