@@ -983,45 +983,127 @@ void check_algorithm_feedback(Suite &suite, const std::string &who,
           EXPECT(a[i] >= lo - slack && a[i] <= hi + slack,
                  "actor action " + str(a[i]) + " is outside the action box");
         }
-        // Central differences of Q_k in each action coordinate. A ReLU kink
-        // within [a - h, a + h] makes the quotient meaningless: such entries
-        // show as forward and backward quotients that disagree, and are skipped
-        // (at most a tenth of them).
-        const float h = 1e-3f;
+        // Central differences of Q_k in each action coordinate, at step h
+        // for the whole batch. A ReLU kink within [a - h, a + h] makes the
+        // quotient meaningless: such entries show as forward and backward
+        // quotients that disagree, and are skipped (at most a tenth of them).
+        // Two kinks, one on each side, can make the quotients agree on a
+        // value that is not the gradient: an entry that differs from its
+        // gradient is compared again at the smaller steps, with only its own
+        // coordinate moved (Q of sample i depends only on its action), and
+        // fails if it differs at every step. At most a tenth of the entries
+        // are rechecked, which bounds the q_values calls.
+        const float steps[] = {1e-3f, 1e-3f / 4, 1e-3f / 16};
+        constexpr std::size_t kSteps = sizeof steps / sizeof steps[0];
+        // One entry's quotients at one step, from Q at a + hu, a and a - hd
+        // (the steps as the floats hold them). A float q is rounded by up to
+        // |q| 2^-24 (6e-8), and a network's arithmetic adds some more: the
+        // tolerances allow 4 such roundings of each value, divided by the
+        // step, which matters at the smaller steps.
+        struct Quotients {
+          float step;
+          double fwd, bwd, central, rounding;
+          bool agree;
+        };
+        auto quotients = [](float step, double qu, double q, double qd,
+                            double hu, double hd) {
+          constexpr double kRounding = 4 * 0x1p-24;
+          const double ru = kRounding * std::fabs(qu),
+                       r = kRounding * std::fabs(q),
+                       rd = kRounding * std::fabs(qd);
+          Quotients f{step,
+                      (qu - q) / hu,
+                      (q - qd) / hd,
+                      (qu - qd) / (hu + hd),
+                      (ru + rd) / (hu + hd),
+                      false};
+          f.agree = std::fabs(f.fwd - f.bwd) <= 0.02 * std::fabs(f.fwd) + 1e-3 +
+                                                    (ru + r) / hu +
+                                                    (r + rd) / hd;
+          return f;
+        };
+        auto matches = [](double got, const Quotients &f) {
+          return f.agree &&
+                 std::fabs(got - f.central) <=
+                     std::max(kGradientMargin,
+                              kGradientTolerance * std::fabs(f.central)) +
+                         f.rounding;
+        };
+        auto entry = [](uint32_t k, uint32_t i, uint32_t j, double got) {
+          return "critic " + std::to_string(k) + ", sample " +
+                 std::to_string(i) + ", action " + std::to_string(j) +
+                 ": the gradient is " + str(float(got)) +
+                 ", the central difference of q_values ";
+        };
         const std::vector<float> mid = q_values(a);
-        uint32_t skipped = 0, compared = 0;
+        const uint32_t entries = K * n * d;
+        uint32_t skipped = 0, compared = 0, rechecked = 0;
         for (uint32_t j = 0; j < d; ++j) {
           std::vector<float> up = a, down = a;
           for (uint32_t i = 0; i < n; ++i) {
-            up[std::size_t(i) * d + j] += h;
-            down[std::size_t(i) * d + j] -= h;
+            up[std::size_t(i) * d + j] += steps[0];
+            down[std::size_t(i) * d + j] -= steps[0];
           }
           const std::vector<float> qu = q_values(up), qd = q_values(down);
-          for (uint32_t k = 0; k < K; ++k)
-            for (uint32_t i = 0; i < n; ++i) {
-              const std::size_t at = std::size_t(k) * n + i,
-                                ai = std::size_t(i) * d + j;
-              // The steps as the floats hold them.
-              const double hu = double(up[ai]) - a[ai],
-                           hd = double(a[ai]) - down[ai];
-              const double fwd = (double(qu[at]) - mid[at]) / hu;
-              const double bwd = (double(mid[at]) - qd[at]) / hd;
-              if (std::fabs(fwd - bwd) > 0.02 * std::fabs(fwd) + 1e-3) {
+          for (uint32_t i = 0; i < n; ++i) {
+            const std::size_t ai = std::size_t(i) * d + j;
+            // Q at the smaller steps with only a_ij moved, for every critic:
+            // made when the first entry of sample i needs them.
+            std::vector<std::vector<float>> near_up, near_down;
+            std::vector<double> near_hu, near_hd;
+            for (uint32_t k = 0; k < K; ++k) {
+              const std::size_t at = std::size_t(k) * n + i;
+              const double got = g[at * d + j];
+              const Quotients f =
+                  quotients(steps[0], qu[at], mid[at], qd[at],
+                            double(up[ai]) - a[ai], double(a[ai]) - down[ai]);
+              if (!f.agree) {
                 ++skipped;
                 continue;
               }
               ++compared;
-              const double fd = (double(qu[at]) - qd[at]) / (hu + hd);
-              const double got = g[(std::size_t(k) * n + i) * d + j];
-              if (std::fabs(got - fd) >
-                  std::max(kGradientMargin, kGradientTolerance * std::fabs(fd)))
+              if (matches(got, f)) continue;
+              if (++rechecked * 10 > entries)
                 throw std::runtime_error(
-                    "critic " + std::to_string(k) + ", sample " +
-                    std::to_string(i) + ", action " + std::to_string(j) +
-                    ": the gradient is " + std::to_string(got) +
-                    ", the central difference of q_values " +
-                    std::to_string(fd));
+                    "more than a tenth of the entries (" +
+                    std::to_string(rechecked) + " of " +
+                    std::to_string(entries) +
+                    ") differ from the central difference of q_values at "
+                    "step " +
+                    str(steps[0]) + ", too many to recheck at smaller steps; " +
+                    "the last: " + entry(k, i, j, got) + str(float(f.central)));
+              std::vector<Quotients> tried = {f};
+              for (std::size_t s = 1; s < kSteps && !matches(got, tried.back());
+                   ++s) {
+                if (near_up.size() < s) {
+                  std::vector<float> u = a, dn = a;
+                  u[ai] += steps[s];
+                  dn[ai] -= steps[s];
+                  near_up.push_back(q_values(u));
+                  near_down.push_back(q_values(dn));
+                  near_hu.push_back(double(u[ai]) - a[ai]);
+                  near_hd.push_back(double(a[ai]) - dn[ai]);
+                }
+                tried.push_back(quotients(steps[s], near_up[s - 1][at], mid[at],
+                                          near_down[s - 1][at], near_hu[s - 1],
+                                          near_hd[s - 1]));
+              }
+              if (matches(got, tried.back())) continue;
+              std::string at_steps;
+              for (std::size_t s = 0; s < tried.size(); ++s) {
+                const Quotients &t = tried[s];
+                at_steps += (s == 0                  ? ""
+                             : s + 1 == tried.size() ? " and "
+                                                     : ", ") +
+                            str(float(t.central)) + " at step " + str(t.step);
+                if (!t.agree)
+                  at_steps += " (forward " + str(float(t.fwd)) +
+                              " and backward " + str(float(t.bwd)) +
+                              " disagree)";
+              }
+              throw std::runtime_error(entry(k, i, j, got) + at_steps);
             }
+          }
         }
         EXPECT(
             skipped * 10 <= skipped + compared,
