@@ -571,6 +571,53 @@ TEST_CASE(
 }
 
 TEST_CASE(
+    "vmfer check rechecks an action gradient at smaller steps before "
+    "failing it",
+    "[cli][check]") {
+  // Two kinks within 1e-3 of the actor's action, one on each side, make the
+  // forward and backward differences agree on a value that is not the
+  // gradient; at a smaller step the correct gradients match.
+  const Result good =
+      cli("check " + sh(kTestPlugins + "/vmfer-kinked.so"), false);
+  INFO(good.out);
+  CHECK(good.code == 0);
+  CHECK_THAT(good.out, Catch::Contains("ok    algorithm kinked: action "
+                                       "gradients match differences of the "
+                                       "critic values"));
+  // Gradients of the other critic disagree at every step.
+  const Result swapped =
+      cli("check " + sh(kTestPlugins + "/vmfer-kinked-swapped.so"), false);
+  INFO(swapped.out);
+  CHECK(swapped.code == 1);
+  CHECK_THAT(swapped.out,
+             Catch::Contains("FAIL  algorithm kinked-swapped: action "
+                             "gradients match differences of the critic "
+                             "values: critic 0, sample 0, action 0: the "
+                             "gradient is -0.75, the central difference of "
+                             "q_values 0.5") &&
+                 Catch::Contains(" at step 0.001, 0.") &&
+                 Catch::Contains(" at step 0.00025 and 0.") &&
+                 Catch::Contains(" at step 6.25e-05\n") &&
+                 Catch::Contains(" 1 failed"));
+  // Kinks at every sample: correct gradients, but more entries to recheck
+  // than the checker allows (a tenth of 2 x 16 x 2).
+  const Result everywhere =
+      cli("check " + sh(kTestPlugins + "/vmfer-kinked-everywhere.so"), false);
+  INFO(everywhere.out);
+  CHECK(everywhere.code == 1);
+  CHECK_THAT(everywhere.out,
+             Catch::Contains("FAIL  algorithm kinked-everywhere: action "
+                             "gradients match differences of the critic "
+                             "values: more than a tenth of the entries (7 of "
+                             "64) differ from the central difference of "
+                             "q_values at step 0.001, too many to recheck at "
+                             "smaller steps; the last: critic 0, sample 3, "
+                             "action 0: the gradient is 0.5, the central "
+                             "difference of q_values 40.") &&
+                 Catch::Contains(" 1 failed"));
+}
+
+TEST_CASE(
     "vmfer check: the time limit is bounded and a killed checker "
     "leaves no child",
     "[cli][check]") {

@@ -54,4 +54,17 @@ foreach(flaw NONE LEAK CRASH_NAN)
   endif()
   list(APPEND test_plugins ${name})
 endforeach()
+# kinked.cpp: a valid SDK algorithm whose critics have two kinks close around
+# the actor's action, and one library per flaw that the gradient check finds
+# (wrong gradients, kinks at too many samples).
+foreach(flaw NONE SWAPPED EVERYWHERE)
+  set(name kinked)
+  if(NOT flaw STREQUAL "NONE")
+    string(TOLOWER "${flaw}" lower)
+    set(name "kinked-${lower}")
+  endif()
+  vmfer_add_plugin(${name} SOURCES kinked.cpp OUTPUT_DIR "${out}" NO_INSTALL)
+  target_compile_definitions(${name} PRIVATE KINKED_${flaw} ALG_ID="${name}")
+  list(APPEND test_plugins ${name})
+endforeach()
 add_custom_target(vmfer_test_plugins DEPENDS ${test_plugins})
