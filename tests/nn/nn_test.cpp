@@ -1,13 +1,19 @@
 // Tests of the SDK's neural-network core (vmfer/sdk/nn): finite-difference
 // checks of the MLP's parameter and input gradients, of the squashed
 // Gaussian head and of the tanh-to-box head, Adam against a hand-computed
-// step, Polyak averaging, parameter save/load and the ensemble target
-// reductions against hand values.
+// step, Polyak averaging, parameter save/load, the ensemble target
+// reductions against hand values, and the cutting of a pass into ranges for
+// the compute threads.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <mutex>
+#include <set>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <vmfer/sdk/nn/nn.hpp>
@@ -408,4 +414,49 @@ TEST_CASE("target_values are the targets' outputs, their min target_min",
     CHECK(std::memcmp(values.data() + k * n, ref.data(), sizeof(float) * n) ==
           0);
   }
+}
+
+TEST_CASE("split cuts a range into aligned pieces, one per thread", "[nn]") {
+  Workers two(2);
+  CHECK(split_parts(nullptr, 1000, 32) == 1);
+  CHECK(split_parts(&two, 63, 32) == 1);  // below 2 x 32: not split
+  CHECK(split_parts(&two, 64, 32) == 2);
+  CHECK(split_parts(&two, 1000, 32) == 2);  // never more than the threads
+  for (std::size_t count : {33, 64, 100, 256, 1000})
+    for (int parts : {1, 2})
+      for (std::size_t align : {12, 16}) {
+        INFO(count << " items in " << parts << ", aligned to " << align);
+        std::size_t next = 0;
+        for (int p = 0; p < parts; ++p) {
+          const Range r = split_range(count, parts, p, align);
+          CHECK(r.begin == next);
+          CHECK(r.end > r.begin);
+          if (p > 0) CHECK(r.begin % align == 0);
+          next = r.end;
+        }
+        CHECK(next == count);
+      }
+  CHECK(split_range(256, 2, 0, 12).end == 132);  // the nearest multiple
+  // Each range once, on both threads.
+  std::mutex mutex;
+  std::set<std::thread::id> ids;
+  std::vector<int> seen(256, 0);
+  split(&two, seen.size(), 32, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) ++seen[i];
+    std::lock_guard<std::mutex> lock(mutex);
+    ids.insert(std::this_thread::get_id());
+  });
+  CHECK(ids.size() == 2);
+  CHECK(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+}
+
+TEST_CASE("Workers::run refuses to be called from one of its tasks", "[nn]") {
+  Workers two(2);
+  CHECK_THROWS_AS(two.run(2, [&](int) { two.run(2, [](int) {}); }),
+                  std::logic_error);
+  int calls = 0;  // and still works afterwards
+  two.run(2, [&](int i) {
+    if (i == 0) ++calls;
+  });
+  CHECK(calls == 1);
 }
