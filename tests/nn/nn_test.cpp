@@ -2,8 +2,9 @@
 // checks of the MLP's parameter and input gradients, of the squashed
 // Gaussian head and of the tanh-to-box head, Adam against a hand-computed
 // step, Polyak averaging, parameter save/load, the ensemble target
-// reductions against hand values, and the cutting of a pass into ranges for
-// the compute threads.
+// reductions against hand values, the cutting of a pass into ranges for the
+// compute threads, and the MLP passes split over threads against the
+// one-thread passes, bit for bit.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -37,6 +38,11 @@ double weighted_output(const Mlp &net, const std::vector<float> &c, int n) {
 
 void fill_random(float *x, std::size_t count, Rng &rng, double scale = 1.0) {
   for (std::size_t i = 0; i < count; ++i) x[i] = float(scale * rng.normal());
+}
+
+// The same bits (not only equal values: -0 and 0 differ).
+bool same_bits(const float *a, const float *b, std::size_t count) {
+  return std::memcmp(a, b, sizeof(float) * count) == 0;
 }
 
 // Central difference with step h; float32 forward passes.
@@ -459,4 +465,76 @@ TEST_CASE("Workers::run refuses to be called from one of its tasks", "[nn]") {
     if (i == 0) ++calls;
   });
   CHECK(calls == 1);
+}
+
+TEST_CASE("Mlp passes split over two threads equal one thread bit for bit",
+          "[nn]") {
+  struct Shape {
+    std::vector<int> sizes;
+    int input_from;  // the first input row of dX (a critic's action rows)
+  };
+  // TD3's actor and critic at Hopper sizes, SAC's actor (2A outputs), a
+  // HalfCheetah critic, and odd sizes whose rows split unevenly.
+  const Shape shapes[] = {{{11, 256, 256, 3}, 0},
+                          {{14, 256, 256, 1}, 11},
+                          {{11, 256, 256, 6}, 0},
+                          {{23, 256, 256, 1}, 17},
+                          {{6, 64, 64, 6}, 2},
+                          {{5, 33, 17, 7}, 1},
+                          {{9, 40}, 3}};
+  const int max_batch = 257;
+  // As the algorithms compute: one BLAS thread per compute thread, and
+  // denormals flushed on the caller as on the worker threads.
+  set_blas_threads(1);
+  const FlushDenormals no_denormals;
+  Workers two(2);
+  for (const Shape &shape : shapes)
+    for (int n : {257, 256, 255, 101, 100, 77, 64, 63, 37, 1}) {
+      INFO("sizes " << shape.sizes.front() << ".." << shape.sizes.back() << " ("
+                    << shape.sizes.size() << " layers), n = " << n);
+      Rng init(17), rng(18);
+      Mlp one(shape.sizes, max_batch, init);
+      Mlp spread(one);
+      const int in = one.in_dim(), out = one.out_dim();
+      fill_random(one.input(), std::size_t(in) * n, rng);
+      std::memcpy(spread.input(), one.input(), sizeof(float) * in * n);
+      std::vector<float> dy(std::size_t(out) * n);
+      fill_random(dy.data(), dy.size(), rng);
+
+      const uint64_t runs = two.runs();
+      one.forward(n);
+      spread.forward(n, &two);
+      REQUIRE(same_bits(one.output(), spread.output(), std::size_t(out) * n));
+      // TD3's actor: its 256 x 256 layer is split from 64 columns on, in
+      // the forward pass, the chain and the weight gradient.
+      const bool hopper_actor =
+          shape.sizes == std::vector<int>{11, 256, 256, 3};
+      if (hopper_actor) CHECK(two.runs() - runs == (n >= 64 ? 1 : 0));
+
+      // Parameter and input gradients together.
+      const std::size_t dx_size = std::size_t(in - shape.input_from) * n;
+      std::vector<float> dx1(dx_size, -1.0f), dx2(dx_size, -2.0f);
+      one.backward(n, dy.data(), true, dx1.data(), shape.input_from);
+      spread.backward(n, dy.data(), true, dx2.data(), shape.input_from, &two);
+      CHECK(same_bits(one.grads(), spread.grads(), one.num_params()));
+      CHECK(same_bits(dx1.data(), dx2.data(), dx_size));
+
+      // Parameter gradients only (an actor), after another forward.
+      fill_random(one.input(), std::size_t(in) * n, rng);
+      std::memcpy(spread.input(), one.input(), sizeof(float) * in * n);
+      one.forward(n);
+      spread.forward(n, &two);
+      REQUIRE(same_bits(one.output(), spread.output(), std::size_t(out) * n));
+      const uint64_t before_backward = two.runs();
+      one.backward(n, dy.data(), true);
+      spread.backward(n, dy.data(), true, nullptr, 0, &two);
+      CHECK(same_bits(one.grads(), spread.grads(), one.num_params()));
+      if (hopper_actor)
+        CHECK(two.runs() - before_backward == (n >= 64 ? 2 : 0));
+
+      // The input gradient only (a critic in an actor step).
+      one.backward(n, dy.data(), false, dx1.data(), shape.input_from);
+      spread.backward(n, dy.data(), false, dx2.data(), shape.input_from, &two);
+      CHECK(same_bits(dx1.data(), dx2.data(), dx_size));
+    }
 }

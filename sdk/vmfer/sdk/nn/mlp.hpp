@@ -27,6 +27,40 @@
 // Parameters live in one contiguous array (layer by layer: W_l column-major,
 // then b_l), gradients in a second array of the same layout, so Adam, Polyak
 // averaging and save/load are single loops over plain data.
+//
+// Split over threads. forward(n, workers) and backward(..., workers) cut a
+// pass over the threads of workers (workers.hpp) without changing one
+// floating-point operation or its order; nullptr, one thread or a batch of
+// fewer than 2 kMinSplitColumns columns runs the plain one-thread pass. A
+// product C = op(A) op(B) is only ever cut along the columns of C, never
+// along its summation dimension k:
+//
+//   Z_l = W_l A_{l-1}, G_{l-1} = W_l^T G_l and dX = W_1^T G_1:
+//     by the columns of the batch (samples); the bias, ReLU and mask passes
+//     are per column too, so consecutive split layers run in one
+//     Workers::run, each thread on its own columns through all of them;
+//   dW_l = G_l A_{l-1}^T (once the chain has given every G_l):
+//     by the columns of dW_l (the layer's inputs), k being the samples;
+//   db_l = G_l 1:
+//     whole, each on one thread, summed over the samples in order as the
+//     one-thread pass sums it.
+//
+// Each element of C then comes from a BLAS call with the same k and the
+// same operands in the same place of its micro-tile, so from the same
+// sequence of operations. That rests on how OpenBLAS computes, not on its
+// interface (measured with OpenBLAS 0.3.21, Debian 12): its blocked kernels
+// sum an element over k the same way whatever n when the columns are cut at
+// multiples of their column blocking (3 x SGEMM_UNROLL_N = 12 on the
+// Haswell, Zen and SkylakeX kernels), while cuts at other columns, or along
+// the rows of C on the Haswell and Zen kernels, change the bits; and its
+// small-matrix kernels (m n k <= 10^6 on SkylakeX) sum otherwise than the
+// blocked ones, so every part must stay above that size. Hence the cuts at
+// multiples of kSplitAlign = 12 columns, and a product is only cut when
+// every part has at least kMinSplitWork = 2^20 multiply-adds; the smaller
+// products (here the input and output layers, which cost little) run
+// whole, on the calling thread or, in the weight-gradient pass, on one
+// thread each. The test "Mlp passes split over two threads equal one thread
+// bit for bit" (tests/nn/nn_test.cpp) checks this on the machine it runs on.
 #pragma once
 
 #include <algorithm>
@@ -39,11 +73,21 @@
 #include "../rng.hpp"
 #include "../state.hpp"
 #include "blas.hpp"
+#include "workers.hpp"
 
 namespace vmfer::sdk::nn {
 
 class Mlp {
  public:
+  /// Splitting over threads (see the header): products are cut along
+  /// their columns at multiples of kSplitAlign, into parts of at least
+  /// kMinSplitColumns columns (from 64 columns on with two threads) and
+  /// kMinSplitWork multiply-adds each; below that, waking the other threads
+  /// costs about what they save.
+  static constexpr int kSplitAlign = 12;
+  static constexpr int kMinSplitColumns = 32;
+  static constexpr double kMinSplitWork = 1 << 20;
+
   Mlp() = default;
 
   /// sizes = {in, hidden..., out}, every entry >= 1, at least two entries.
@@ -58,13 +102,11 @@ class Mlp {
     w_offset_.resize(layers);
     b_offset_.resize(layers);
     std::size_t total = 0;
-    int widest = 0;
     for (int l = 0; l < layers; ++l) {
       w_offset_[l] = total;
       total += std::size_t(sizes_[l + 1]) * sizes_[l];
       b_offset_[l] = total;
       total += sizes_[l + 1];
-      widest = std::max(widest, sizes_[l]);
     }
     params_.assign(total, 0.0f);
     grads_.assign(total, 0.0f);
@@ -81,9 +123,10 @@ class Mlp {
     act_.resize(layers + 1);
     for (int l = 0; l <= layers; ++l)
       act_[l].assign(std::size_t(sizes_[l]) * max_batch_, 0.0f);
-    // Two ping-pong buffers for G_l of the hidden layers.
-    grad_a_.assign(std::size_t(widest) * max_batch_, 0.0f);
-    grad_b_.assign(std::size_t(widest) * max_batch_, 0.0f);
+    // G_l of the hidden layers l = 1 .. L-1 (G_L is the caller's dy).
+    grad_.resize(layers);
+    for (int l = 1; l < layers; ++l)
+      grad_[l].assign(std::size_t(sizes_[l]) * max_batch_, 0.0f);
   }
 
   int num_layers() const { return int(sizes_.size()) - 1; }
@@ -129,29 +172,17 @@ class Mlp {
   const float *output() const { return act_.back().data(); }
 
   /// Y = f(X) for the first n columns of input(). Keeps every A_l for a
-  /// following backward.
-  void forward(int n) {
+  /// following backward. With workers (nullptr: on the calling thread only)
+  /// the large layers are split over its threads by columns (see the
+  /// header); never from inside a task of the same workers.
+  void forward(int n, Workers *workers = nullptr) {
     check_n(n);
-    const int layers = num_layers();
-    for (int l = 0; l < layers; ++l) {
-      const int rows = sizes_[l + 1], cols = sizes_[l];
-      float *z = act_[l + 1].data();
-      gemm(false, false, rows, n, cols, 1.0f, weight(l), rows, act_[l].data(),
-           cols, 0.0f, z, rows);
-      const float *b = bias(l);
-      if (l + 1 < layers) {
-        // Fused pass: A_l = max(Z_l + b_l, 0).
-        for (int j = 0; j < n; ++j) {
-          float *col = z + std::size_t(j) * rows;
-          for (int r = 0; r < rows; ++r) col[r] = std::max(col[r] + b[r], 0.0f);
-        }
-      } else {
-        for (int j = 0; j < n; ++j) {
-          float *col = z + std::size_t(j) * rows;
-          for (int r = 0; r < rows; ++r) col[r] += b[r];
-        }
-      }
-    }
+    const int parts = split_parts(workers, std::size_t(n), kMinSplitColumns);
+    const int least = smallest_part(n, parts);
+    column_pass(
+        workers, parts, n, num_layers(),
+        [&](int l) { return large(sizes_[l + 1], sizes_[l], least); },
+        [&](int l, int c0, int c1) { forward_layer(l, c0, c1); });
   }
 
   /// Backpropagates dy = dLoss/dY (out_dim x n, column-major, leading
@@ -160,65 +191,44 @@ class Mlp {
   ///    accumulation);
   ///  - input_grad (may be nullptr): writes dLoss/dX for the input rows
   ///    [input_from, in_dim) as an (in_dim - input_from) x n matrix with that
-  ///    leading dimension.
+  ///    leading dimension;
+  ///  - workers (nullptr: on the calling thread only): the large products
+  ///    split over its threads, the chain by columns and then the weight
+  ///    gradients by their columns (see the header); never from inside a
+  ///    task of the same workers.
   void backward(int n, const float *dy, bool param_grads,
-                float *input_grad = nullptr, int input_from = 0) {
+                float *input_grad = nullptr, int input_from = 0,
+                Workers *workers = nullptr) {
     check_n(n);
     if (input_from < 0 || input_from >= in_dim())
       throw InvalidArgument("Mlp::backward: input_from out of range");
-    const int layers = num_layers();
-    const float *g = dy;  // G_l, d_l x n
-    float *next = grad_a_.data();
-    float *spare = grad_b_.data();
-    for (int l = layers - 1; l >= 0; --l) {
-      const int rows = sizes_[l + 1], cols = sizes_[l];
-      if (param_grads) {
-        // dW_l = G_l A_{l-1}^T.
-        gemm(false, true, rows, cols, n, 1.0f, g, rows, act_[l].data(), cols,
-             0.0f, grads_.data() + w_offset_[l], rows);
-        if (l == layers - 1) {
-          // The output layer's bias sum (hidden layers fuse it below).
-          float *db = grads_.data() + b_offset_[l];
-          std::fill(db, db + rows, 0.0f);
-          for (int j = 0; j < n; ++j) {
-            const float *col = g + std::size_t(j) * rows;
-            for (int r = 0; r < rows; ++r) db[r] += col[r];
-          }
-        }
-      }
-      if (l > 0) {
-        if (!param_grads && input_grad == nullptr) break;
-        // G_{l-1} = (W_l^T G_l) .* [A_{l-1} > 0], and db_{l-1} = G_{l-1} 1.
-        gemm(true, false, cols, n, rows, 1.0f, weight(l), rows, g, rows, 0.0f,
-             next, cols);
-        const float *a = act_[l].data();
-        float *db = param_grads ? grads_.data() + b_offset_[l - 1] : nullptr;
-        if (db) std::fill(db, db + cols, 0.0f);
-        for (int j = 0; j < n; ++j) {
-          float *col = next + std::size_t(j) * cols;
-          const float *acol = a + std::size_t(j) * cols;
-          if (db) {
-            for (int r = 0; r < cols; ++r) {
-              const float v = acol[r] > 0.0f ? col[r] : 0.0f;
-              col[r] = v;
-              db[r] += v;
-            }
-          } else {
-            for (int r = 0; r < cols; ++r)
-              col[r] = acol[r] > 0.0f ? col[r] : 0.0f;
-          }
-        }
-        g = next;
-        std::swap(next, spare);
-      } else if (input_grad != nullptr) {
-        // dX[input_from:, :] = W_1[:, input_from:]^T G_1: the trailing
-        // columns of W_1 are contiguous in column-major storage.
-        const int want = cols - input_from;
-        gemm(true, false, want, n, rows, 1.0f,
-             weight(0) + std::size_t(input_from) * rows, rows, g, rows, 0.0f,
-             input_grad, want);
-      }
+    const int parts = split_parts(workers, std::size_t(n), kMinSplitColumns);
+    if (parts == 1) {
+      backward_serial(n, dy, param_grads, input_grad, input_from);
+      return;
     }
+    if (!param_grads && input_grad == nullptr) return;  // nothing asked for
+    // The chain by columns: step i = 0 .. L-2 gives G_l, l = L-1-i, from
+    // G_{l+1}; a last step gives dX when it is asked for.
+    const int layers = num_layers();
+    const int least = smallest_part(n, parts);
+    const int steps = layers - 1 + (input_grad != nullptr ? 1 : 0);
+    column_pass(
+        workers, parts, n, steps,
+        [&](int i) {
+          const int l = layers - 1 - i;
+          return l > 0 ? large(sizes_[l], sizes_[l + 1], least)
+                       : large(in_dim() - input_from, sizes_[1], least);
+        },
+        [&](int i, int c0, int c1) {
+          const int l = layers - 1 - i;
+          if (l > 0)
+            chain_grad(l, c0, c1, layer_grad(l, dy), nullptr);
+          else
+            input_grad_columns(c0, c1, layer_grad(0, dy), input_grad,
+                               input_from);
+        });
+    if (param_grads) param_grads_split(n, dy, workers, parts);
   }
 
   /// Copies the parameters of other (same sizes).
@@ -254,6 +264,192 @@ class Mlp {
   }
 
  private:
+  // Runs step(i, c0, c1) for i = 0 .. count-1 in order, each over the
+  // columns [0, n): a step that can_split(i) allows runs on the workers,
+  // thread p on the columns of part p, in one Workers::run with the
+  // splittable steps that directly follow it; the others run whole on the
+  // calling thread. A step must only touch its columns.
+  template <class CanSplit, class Step>
+  static void column_pass(Workers *workers, int parts, int n, int count,
+                          CanSplit &&can_split, Step &&step) {
+    for (int i = 0; i < count;) {
+      int end = i;
+      while (parts > 1 && end < count && can_split(end)) ++end;
+      if (end == i) {
+        step(i, 0, n);
+        ++i;
+        continue;
+      }
+      workers->run(parts, [&](int p) {
+        const Range c = split_range(std::size_t(n), parts, p, kSplitAlign);
+        for (int j = i; j < end; ++j) step(j, int(c.begin), int(c.end));
+      });
+      i = end;
+    }
+  }
+
+  // The narrowest of the parts that cut count columns in parts.
+  static int smallest_part(int count, int parts) {
+    std::size_t least = std::size_t(count);
+    for (int p = 0; p < parts; ++p) {
+      const Range r = split_range(std::size_t(count), parts, p, kSplitAlign);
+      least = std::min(least, r.end - r.begin);
+    }
+    return int(least);
+  }
+
+  // Whether an m x k by k x cols product is large enough to be a part.
+  static bool large(int m, int k, int cols) {
+    return double(m) * k * cols >= kMinSplitWork;
+  }
+
+  // Z_l = W_l A_{l-1} + b_l and A_l = relu(Z_l) (Y = Z_L for the output
+  // layer), for the columns [c0, c1) of the batch only.
+  void forward_layer(int l, int c0, int c1) {
+    const int rows = sizes_[l + 1], cols = sizes_[l];
+    const int width = c1 - c0;
+    const float *a = act_[l].data() + std::size_t(c0) * cols;
+    float *z = act_[l + 1].data() + std::size_t(c0) * rows;
+    gemm(false, false, rows, width, cols, 1.0f, weight(l), rows, a, cols, 0.0f,
+         z, rows);
+    const float *b = bias(l);
+    if (l + 1 < num_layers()) {
+      // Fused pass: A_l = max(Z_l + b_l, 0).
+      for (int j = 0; j < width; ++j) {
+        float *col = z + std::size_t(j) * rows;
+        for (int r = 0; r < rows; ++r) col[r] = std::max(col[r] + b[r], 0.0f);
+      }
+    } else {
+      for (int j = 0; j < width; ++j) {
+        float *col = z + std::size_t(j) * rows;
+        for (int r = 0; r < rows; ++r) col[r] += b[r];
+      }
+    }
+  }
+
+  // The one-thread backward pass: layer after layer from the output, each
+  // hidden layer's ReLU mask fused with the bias sum of the layer below.
+  void backward_serial(int n, const float *dy, bool param_grads,
+                       float *input_grad, int input_from) {
+    for (int l = num_layers() - 1; l >= 0; --l) {
+      const float *g = layer_grad(l, dy);  // G of layer l's output
+      if (param_grads) {
+        weight_grad(l, 0, sizes_[l], n, g);
+        // The output layer's bias sum (hidden layers fuse it below).
+        if (l == num_layers() - 1) bias_grad(l, n, g);
+      }
+      if (l > 0) {
+        if (!param_grads && input_grad == nullptr) break;
+        float *db = param_grads ? grads_.data() + b_offset_[l - 1] : nullptr;
+        chain_grad(l, 0, n, g, db);
+      } else if (input_grad != nullptr) {
+        input_grad_columns(0, n, g, input_grad, input_from);
+      }
+    }
+  }
+
+  // The parameter gradients of a split backward, from every G_l: dW_l cut
+  // along its columns when that is large enough, thread p computing part p;
+  // the pieces computed whole (the other dW_l and every db_l) dealt to the
+  // threads in turn. One Workers::run, or none when no dW_l is cut.
+  void param_grads_split(int n, const float *dy, Workers *workers, int parts) {
+    const int layers = num_layers();
+    auto cut = [&](int l) {
+      const int cols = sizes_[l];
+      return cols / parts >= kMinSplitColumns &&
+             large(sizes_[l + 1], n, smallest_part(cols, parts));
+    };
+    bool any = false;
+    for (int l = 0; l < layers; ++l) any = any || cut(l);
+    if (!any) {
+      for (int l = 0; l < layers; ++l) {
+        weight_grad(l, 0, sizes_[l], n, layer_grad(l, dy));
+        bias_grad(l, n, layer_grad(l, dy));
+      }
+      return;
+    }
+    workers->run(parts, [&](int p) {
+      int whole = 0;  // the pieces computed whole so far, the same on all
+      auto mine = [&] { return whole++ % parts == p; };
+      for (int l = 0; l < layers; ++l) {
+        const float *g = layer_grad(l, dy);
+        if (cut(l)) {
+          const Range c =
+              split_range(std::size_t(sizes_[l]), parts, p, kSplitAlign);
+          weight_grad(l, int(c.begin), int(c.end), n, g);
+        } else if (mine()) {
+          weight_grad(l, 0, sizes_[l], n, g);
+        }
+        if (mine()) bias_grad(l, n, g);
+      }
+    });
+  }
+
+  // G of layer l's output (d_{l+1} x n): dy for the output layer, else the
+  // chain's buffer.
+  const float *layer_grad(int l, const float *dy) const {
+    return l + 1 == num_layers() ? dy : grad_[l + 1].data();
+  }
+
+  // dW_l = G_l A_{l-1}^T for the columns [c0, c1) of dW_l (the inputs c0 ..
+  // c1-1 of layer l, rows of A_{l-1}); g is the whole G_l, d_{l+1} x n.
+  void weight_grad(int l, int c0, int c1, int n, const float *g) {
+    const int rows = sizes_[l + 1], cols = sizes_[l];
+    gemm(false, true, rows, c1 - c0, n, 1.0f, g, rows, act_[l].data() + c0,
+         cols, 0.0f, grads_.data() + w_offset_[l] + std::size_t(c0) * rows,
+         rows);
+  }
+
+  // db_l = G_l 1: each row summed over the samples j = 0 .. n-1 in order,
+  // the order of the fused sum in chain_grad().
+  void bias_grad(int l, int n, const float *g) {
+    const int rows = sizes_[l + 1];
+    float *db = grads_.data() + b_offset_[l];
+    std::fill(db, db + rows, 0.0f);
+    for (int j = 0; j < n; ++j) {
+      const float *col = g + std::size_t(j) * rows;
+      for (int r = 0; r < rows; ++r) db[r] += col[r];
+    }
+  }
+
+  // G_{l-1} = (W_l^T G_l) .* [A_{l-1} > 0] into grad_[l], for the columns
+  // [c0, c1); g is the whole G_l. With db (only for all the columns), also
+  // db_{l-1} = G_{l-1} 1 in the same pass.
+  void chain_grad(int l, int c0, int c1, const float *g, float *db) {
+    const int rows = sizes_[l + 1], cols = sizes_[l];
+    const int width = c1 - c0;
+    float *next = grad_[l].data() + std::size_t(c0) * cols;
+    gemm(true, false, cols, width, rows, 1.0f, weight(l), rows,
+         g + std::size_t(c0) * rows, rows, 0.0f, next, cols);
+    const float *a = act_[l].data() + std::size_t(c0) * cols;
+    if (db) std::fill(db, db + cols, 0.0f);
+    for (int j = 0; j < width; ++j) {
+      float *col = next + std::size_t(j) * cols;
+      const float *acol = a + std::size_t(j) * cols;
+      if (db) {
+        for (int r = 0; r < cols; ++r) {
+          const float v = acol[r] > 0.0f ? col[r] : 0.0f;
+          col[r] = v;
+          db[r] += v;
+        }
+      } else {
+        for (int r = 0; r < cols; ++r) col[r] = acol[r] > 0.0f ? col[r] : 0.0f;
+      }
+    }
+  }
+
+  // dX[input_from:, c0:c1] = W_1[:, input_from:]^T G_1[:, c0:c1]: the
+  // trailing columns of W_1 are contiguous in column-major storage.
+  void input_grad_columns(int c0, int c1, const float *g, float *input_grad,
+                          int input_from) const {
+    const int rows = sizes_[1], cols = sizes_[0];
+    const int want = cols - input_from;
+    gemm(true, false, want, c1 - c0, rows, 1.0f,
+         weight(0) + std::size_t(input_from) * rows, rows,
+         g + std::size_t(c0) * rows, rows, 0.0f,
+         input_grad + std::size_t(c0) * want, want);
+  }
+
   void check_n(int n) const {
     if (n < 1 || n > max_batch_)
       throw InvalidArgument("Mlp: batch of " + std::to_string(n) +
@@ -265,8 +461,8 @@ class Mlp {
   int max_batch_ = 0;
   std::vector<std::size_t> w_offset_, b_offset_;
   std::vector<float> params_, grads_;
-  std::vector<std::vector<float>> act_;  // A_0 = X .. A_L = Y
-  std::vector<float> grad_a_, grad_b_;
+  std::vector<std::vector<float>> act_;   // A_0 = X .. A_L = Y
+  std::vector<std::vector<float>> grad_;  // G_1 .. G_{L-1} (grad_[0] empty)
 };
 
 }  // namespace vmfer::sdk::nn
