@@ -3,8 +3,8 @@
 // Gaussian head and of the tanh-to-box head, Adam against a hand-computed
 // step, Polyak averaging, parameter save/load, the ensemble target
 // reductions against hand values, the cutting of a pass into ranges for the
-// compute threads, and the MLP passes split over threads against the
-// one-thread passes, bit for bit.
+// compute threads, and the MLP passes, Adam and Polyak steps split over
+// threads against the one-thread ones, bit for bit.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -536,5 +536,21 @@ TEST_CASE("Mlp passes split over two threads equal one thread bit for bit",
       one.backward(n, dy.data(), false, dx1.data(), shape.input_from);
       spread.backward(n, dy.data(), false, dx2.data(), shape.input_from, &two);
       CHECK(same_bits(dx1.data(), dx2.data(), dx_size));
+
+      // Adam and Polyak on the gradients, split in ranges (TD3's actor has
+      // about 70k parameters: two ranges).
+      Adam adam1(one.num_params(), {}), adam2(one.num_params(), {});
+      Mlp target1(one), target2(one);
+      const uint64_t before_steps = two.runs();
+      for (int t = 0; t < 2; ++t) {
+        adam1.step(one.params(), one.grads());
+        adam2.step(spread.params(), spread.grads(), &two);
+        target1.soft_update_from(one, 0.005f);
+        target2.soft_update_from(spread, 0.005f, &two);
+      }
+      if (hopper_actor) CHECK(two.runs() - before_steps == 4);
+      CHECK(same_bits(one.params(), spread.params(), one.num_params()));
+      CHECK(same_bits(target1.params(), target2.params(), one.num_params()));
+      CHECK(adam1.second_moment() == adam2.second_moment());
     }
 }

@@ -7,6 +7,8 @@
 //   p   <- p - (lr / (1 - beta1^t)) * m / (sqrt(v) / sqrt(1 - beta2^t) + eps)
 //
 // The moments are allocated once at construction; step() allocates nothing.
+// Every entry is updated on its own, so step(.., workers) may split the
+// entries in ranges over threads (workers.hpp) with the same bits.
 #pragma once
 
 #include <cmath>
@@ -16,6 +18,7 @@
 
 #include "../error.hpp"
 #include "../state.hpp"
+#include "workers.hpp"
 
 namespace vmfer::sdk::nn {
 
@@ -32,8 +35,13 @@ class Adam {
   Adam(std::size_t num_params, AdamConfig config)
       : config_(config), m_(num_params, 0.0f), v_(num_params, 0.0f) {}
 
-  /// One step on params (size()) with gradient grads (size()).
-  void step(float *params, const float *grads) {
+  /// Entries per thread below which a step is not split.
+  static constexpr std::size_t kMinSplitParams = 16384;
+
+  /// One step on params (size()) with gradient grads (size()). With workers
+  /// (nullptr: on the calling thread only) the entries are split in ranges
+  /// over its threads, each thread updating its range of params, m and v.
+  void step(float *params, const float *grads, Workers *workers = nullptr) {
     ++t_;
     const double bc1 = 1.0 - std::pow(double(config_.beta1), double(t_));
     const double bc2 = 1.0 - std::pow(double(config_.beta2), double(t_));
@@ -43,13 +51,16 @@ class Adam {
     const float c1 = 1.0f - b1, c2 = 1.0f - b2;
     float *m = m_.data();
     float *v = v_.data();
-    const std::size_t n = m_.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const float g = grads[i];
-      m[i] = b1 * m[i] + c1 * g;
-      v[i] = b2 * v[i] + c2 * g * g;
-      params[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bc2 + eps);
-    }
+    split(workers, m_.size(), kMinSplitParams,
+          [&](std::size_t begin, std::size_t end) {
+            for (std::size_t i = begin; i < end; ++i) {
+              const float g = grads[i];
+              m[i] = b1 * m[i] + c1 * g;
+              v[i] = b2 * v[i] + c2 * g * g;
+              params[i] -=
+                  step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bc2 + eps);
+            }
+          });
   }
 
   std::size_t size() const { return m_.size(); }

@@ -239,15 +239,20 @@ class Mlp {
   }
 
   /// Polyak averaging, theta' <- (1 - tau) theta' + tau theta, of this
-  /// (the target) towards source.
-  void soft_update_from(const Mlp &source, float tau) {
+  /// (the target) towards source; with workers (nullptr: on the calling
+  /// thread only) the parameters are split in ranges over its threads.
+  void soft_update_from(const Mlp &source, float tau,
+                        Workers *workers = nullptr) {
     if (source.sizes_ != sizes_)
       throw InvalidArgument("Mlp::soft_update_from: shape mismatch");
     const float keep = 1.0f - tau;
     const float *s = source.params_.data();
     float *t = params_.data();
-    const std::size_t count = params_.size();
-    for (std::size_t i = 0; i < count; ++i) t[i] = keep * t[i] + tau * s[i];
+    split(workers, params_.size(), kMinSplitParams,
+          [&](std::size_t begin, std::size_t end) {
+            for (std::size_t i = begin; i < end; ++i)
+              t[i] = keep * t[i] + tau * s[i];
+          });
   }
 
   void save(StateWriter &w) const {
@@ -264,6 +269,9 @@ class Mlp {
   }
 
  private:
+  // Parameters per thread below which a Polyak update is not split.
+  static constexpr std::size_t kMinSplitParams = 16384;
+
   // Runs step(i, c0, c1) for i = 0 .. count-1 in order, each over the
   // columns [0, n): a step that can_split(i) allows runs on the workers,
   // thread p on the columns of part p, in one Workers::run with the
