@@ -25,13 +25,13 @@ namespace {
 
 constexpr uint32_t kObs = 4, kAct = 2, kBatch = 16;
 
-// A small instance: 32-32 networks, K critics.
+// A small instance: 32-32 networks (or hidden), K critics.
 template <class A>
 std::unique_ptr<A> make(RecordingHost &host, uint64_t seed, int critics,
-                        uint32_t max_batch = kBatch, uint32_t threads = 1) {
+                        uint32_t max_batch = kBatch, uint32_t threads = 1,
+                        std::vector<int64_t> hidden = {32, 32}) {
   ParamTable params(A::descriptor());
-  params.set("hidden", std::vector<int64_t>{32, 32})
-      .set("num_critics", critics);
+  params.set("hidden", hidden).set("num_critics", critics);
   if constexpr (std::is_same_v<A, Redq>) params.set("target_subset", 2);
   Setup setup(kObs, kAct, max_batch, seed);
   setup.c.num_threads = threads;
@@ -322,41 +322,61 @@ TEMPLATE_TEST_CASE("the same seed gives bit-identical training", "[algorithms]",
 TEMPLATE_TEST_CASE("two threads train bit-identically to one", "[algorithms]",
                    Td3, Sac, Redq) {
   // The critics are spread over the threads (2 and 3 critics: an even and
-  // an odd split); every result must be the same bits as with one thread.
-  for (int critics : {2, 3}) {
-    INFO(critics << " critics");
-    RecordingHost host;
-    auto one = make<TestType>(host, 31, critics, kBatch, 1),
-         two = make<TestType>(host, 31, critics, kBatch, 2);
-    const std::size_t K = std::size_t(critics);
-    std::vector<float> td1(kBatch), td2(kBatch), g1(K * kBatch * kAct),
-        g2(K * kBatch * kAct), w1(K * kBatch), w2(K * kBatch), q1(K * kBatch),
-        q2(K * kBatch);
-    for (int t = 0; t < 8; ++t) {
-      Batch batch(kBatch, kObs, kAct, 300 + t);
-      one->update_critic(batch.c, td1.data());
-      two->update_critic(batch.c, td2.data());
-      REQUIRE(td1 == td2);
-      REQUIRE(one->actor_update_due() == two->actor_update_due());
-      if (one->actor_update_due()) {
-        one->update_actor_with_gradients(batch.c, g1.data(), w1.data());
-        two->update_actor_with_gradients(batch.c, g2.data(), w2.data());
-        REQUIRE(g1 == g2);
-        REQUIRE(w1 == w2);
+  // an odd split), and the passes of the actor (and TD3's critic 1 in the
+  // plain actor step) are split over them from 64 samples on (Mlp::
+  // kMinSplitColumns; with 256-256 networks, whose middle layer is large
+  // enough to split): batches of 256 and 100 (uneven parts) are split, 37
+  // and 16 are not. The actor steps alternate between the plain update and
+  // the one with every critic's action gradients. Every result, and the
+  // whole state after every step, must be the same bits as with one thread.
+  // (REDQ steps its actor once per 20 critic steps.)
+  constexpr uint32_t kMaxBatch = 256;
+  const std::vector<int64_t> hidden = {256, 256};
+  const int steps = std::is_same_v<TestType, Redq> ? 40 : 8;
+  for (int critics : {2, 3})
+    for (uint32_t n : {256u, 100u, 37u, 16u}) {
+      INFO(critics << " critics, batches of " << n);
+      RecordingHost host;
+      auto one = make<TestType>(host, 31, critics, kMaxBatch, 1, hidden),
+           two = make<TestType>(host, 31, critics, kMaxBatch, 2, hidden);
+      const std::size_t K = std::size_t(critics);
+      std::vector<float> td1(n), td2(n), g1(K * n * kAct), g2(K * n * kAct),
+          w1(K * n), w2(K * n), q1(K * n), q2(K * n);
+      int actor_steps = 0;
+      for (int t = 0; t < steps; ++t) {
+        Batch batch(n, kObs, kAct, 300 + t);
+        one->update_critic(batch.c, td1.data());
+        two->update_critic(batch.c, td2.data());
+        REQUIRE(td1 == td2);
+        REQUIRE(one->actor_update_due() == two->actor_update_due());
+        if (one->actor_update_due()) {
+          if (actor_steps++ % 2 == 0) {
+            one->update_actor(batch.c);
+            two->update_actor(batch.c);
+          } else {
+            one->update_actor_with_gradients(batch.c, g1.data(), w1.data());
+            two->update_actor_with_gradients(batch.c, g2.data(), w2.data());
+            REQUIRE(g1 == g2);
+            REQUIRE(w1 == w2);
+          }
+          REQUIRE(std::memcmp(one->actor_actions(), two->actor_actions(),
+                              sizeof(float) * n * kAct) == 0);
+        }
+        one->critic_values(n, batch.obs.data(), batch.action.data(), q1.data());
+        two->critic_values(n, batch.obs.data(), batch.action.data(), q2.data());
+        REQUIRE(q1 == q2);
+        REQUIRE(save_bytes(*one) == save_bytes(*two));
       }
-      one->critic_values(kBatch, batch.obs.data(), batch.action.data(),
-                         q1.data());
-      two->critic_values(kBatch, batch.obs.data(), batch.action.data(),
-                         q2.data());
-      REQUIRE(q1 == q2);
+      CHECK(actor_steps >= 2);
+      Batch probe(n, kObs, kAct, 9);
+      std::vector<float> a1(n * kAct), a2(n * kAct);
+      one->act(n, probe.obs.data(), false, a1.data());
+      two->act(n, probe.obs.data(), false, a2.data());
+      CHECK(a1 == a2);
+      one->act(n, probe.obs.data(), true, a1.data());
+      two->act(n, probe.obs.data(), true, a2.data());
+      CHECK(a1 == a2);
     }
-    CHECK(save_bytes(*one) == save_bytes(*two));
-    Batch probe(kBatch, kObs, kAct, 9);
-    std::vector<float> a1(kBatch * kAct), a2(kBatch * kAct);
-    one->act(kBatch, probe.obs.data(), false, a1.data());
-    two->act(kBatch, probe.obs.data(), false, a2.data());
-    CHECK(a1 == a2);
-  }
 }
 
 TEMPLATE_TEST_CASE("bad input gives a clear error, no crash", "[algorithms]",

@@ -29,6 +29,9 @@
 //     low)/2;
 //   - the compute threads (the setup's num_threads, workers.hpp): the K
 //     critics side by side, BLAS on one thread, the same bits as one thread;
+//     workers() for the passes of one network that an algorithm splits over
+//     them (the actor's: Mlp::forward(n, workers()), backward(..,
+//     workers()), Adam::step(.., workers()), soft_update_from(.., workers()));
 //   - act() in chunks of at most max_batch; update_critic() and the actor
 //     calls with denormals flushed (denormals.hpp) and the batch checked
 //     (check_batch, critics.hpp) before the algorithm's code runs;
@@ -249,8 +252,9 @@ class ActorCritic : public Algorithm {
       center_.push_back(0.5f * (hi + lo));
       scale_.push_back(0.5f * (hi - lo));
     }
-    // The threads compute whole critics, each with one BLAS thread, so that
-    // the results do not depend on their number (workers.hpp).
+    // The threads compute whole critics or ranges of one network's pass,
+    // each with one BLAS thread, so that the results do not depend on their
+    // number (workers.hpp).
     set_blas_threads(1);
     const int threads = int(std::max<uint32_t>(1, setup.num_threads));
     if (threads > 1)
@@ -320,16 +324,28 @@ class ActorCritic : public Algorithm {
   /// for the first count critics, one forward and one backward pass each for
   /// the whole batch, into gradients_out (K x n x A, critic-major) or, when
   /// it is nullptr, into a buffer of the class's. Returns the gradients.
+  /// Several critics run side by side on the threads; a single one (count
+  /// = 1) has its passes split over them.
   float *critic_gradients(const float *obs, int n, int count,
                           float *gradients_out) {
     float *grads = gradients_out ? gradients_out : gradients_.data();
     const std::size_t per_critic = std::size_t(n) * act_dim_;
+    if (count == 1) {
+      critics_.forward(0, obs, action_.data(), n, workers());
+      critics_.action_gradient(0, n, grads, workers());
+      return grads;
+    }
     critics_.each(count, [&](int k) {
       critics_.forward(k, obs, action_.data(), n);
       critics_.action_gradient(k, n, grads + k * per_critic);
     });
     return grads;
   }
+
+  /// The compute threads (nullptr with one thread), for splitting the
+  /// passes of one network over them; only from outside critics().each()
+  /// and the other ensemble calls that run on them.
+  Workers *workers() const { return workers_.get(); }
 
   /// Throws NotFinite unless the critic or actor loss is finite.
   void check_loss(double loss, const char *which) const {

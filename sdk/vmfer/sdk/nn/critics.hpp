@@ -20,6 +20,9 @@
 // All buffers are sized at construction; nothing allocates per update. With
 // Workers (workers.hpp) the critics are computed side by side, each whole on
 // one thread, and combined in critic order: the same bits as one thread.
+// forward(k, ..) and action_gradient(k, ..) of a single critic can instead
+// split that critic's pass over the workers (Mlp::forward(n, workers)), for
+// a caller outside each() that needs one critic only (TD3's actor step).
 #pragma once
 
 #include <cmath>
@@ -170,10 +173,13 @@ class CriticEnsemble {
   const Mlp &critic(int k) const { return q_[k]; }
   Mlp &target(int k) { return q_target_[k]; }
 
-  /// Q_k(s, a) for n samples; value(k) holds the 1 x n result.
-  void forward(int k, const float *obs, const float *act, int n) {
+  /// Q_k(s, a) for n samples; value(k) holds the 1 x n result. split_over
+  /// (nullptr: on the calling thread) spreads the pass over those workers
+  /// (Mlp::forward); never from inside each().
+  void forward(int k, const float *obs, const float *act, int n,
+               Workers *split_over = nullptr) {
     fill_input(q_[k], obs, act, n);
-    q_[k].forward(n);
+    q_[k].forward(n, split_over);
   }
   const float *value(int k) const { return q_[k].output(); }
 
@@ -257,8 +263,11 @@ class CriticEnsemble {
   }
 
   /// g_k = dQ_k/da (action_dim x n) at the inputs of the last forward(k).
-  void action_gradient(int k, int n, float *out) {
-    q_[k].backward(n, ones_.data(), /*param_grads=*/false, out, obs_dim_);
+  /// split_over as for forward().
+  void action_gradient(int k, int n, float *out,
+                       Workers *split_over = nullptr) {
+    q_[k].backward(n, ones_.data(), /*param_grads=*/false, out, obs_dim_,
+                   split_over);
   }
 
   void soft_update(float tau) {
