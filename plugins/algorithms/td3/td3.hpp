@@ -26,6 +26,12 @@
 // The plumbing (checks, feedback and critic values for samplers, the state
 // blob, the ensemble's parameters) and the target min and critic fit that
 // TD3 shares with sac and redq are vmfer/sdk/nn/actor_critic.hpp's.
+//
+// With several compute threads the critics run side by side, and the passes
+// that run alone (the actor's and the target actor's forward passes, critic
+// 1's passes in the plain actor step, the actor's backward pass, its Adam
+// and Polyak steps) are split over the threads (workers(), the same bits as
+// one thread).
 #pragma once
 
 #include <algorithm>
@@ -189,11 +195,12 @@ class Td3 final : public sdk::nn::ActorCritic {
     for (std::size_t at = 0; at < std::size_t(n) * act_dim_; ++at)
       head_grad_[at] = -inv_n * grads[at];  // dL_mu/da, from Q_1
     head_.backward(head_grad_.data(), n, head_grad_.data());
-    actor_.backward(n, head_grad_.data(), /*param_grads=*/true);
-    actor_opt_.step(actor_.params(), actor_.grads());
+    actor_.backward(n, head_grad_.data(), /*param_grads=*/true, nullptr, 0,
+                    workers());
+    actor_opt_.step(actor_.params(), actor_.grads(), workers());
     // theta' <- (1 - tau) theta' + tau theta, for the actor and every critic.
     const float tau = float(cfg_.tau);
-    actor_target_.soft_update_from(actor_, tau);
+    actor_target_.soft_update_from(actor_, tau, workers());
     critics_.soft_update(tau);
     count_actor_update(loss);
   }
@@ -204,11 +211,11 @@ class Td3 final : public sdk::nn::ActorCritic {
 
   // a = center + scale .* tanh(net(obs)) for n <= max_batch columns (the
   // head, sdk/nn/tanh_box.hpp); keep = true keeps tanh(net(obs)) for the
-  // head's backward pass.
+  // head's backward pass. The network's pass is split over the threads.
   void policy(const float *obs, int n, sdk::nn::Mlp &net, float *action_out,
               bool keep) {
     std::memcpy(net.input(), obs, sizeof(float) * std::size_t(n) * obs_dim_);
-    net.forward(n);
+    net.forward(n, workers());
     if (keep)
       head_.forward(net.output(), n, action_out);
     else

@@ -31,6 +31,12 @@
 // The K gradients g_k = dQ_k/da at a_i come from one backward pass per
 // critic for the whole batch; they are the feedback for samplers, with the
 // weights w_ik of actor_q().
+//
+// With several compute threads the critics run side by side and the policy
+// network's passes (forward, backward, Adam step) are split over the threads
+// (workers(), the same bits as one thread); the head, its random draws and
+// the sums over samples (losses, log-probabilities) stay on the calling
+// thread, in order.
 #pragma once
 
 #include <cmath>
@@ -156,8 +162,9 @@ class SoftActorCritic : public ActorCritic {
     for (int i = 0; i < n; ++i) dl_dlogp_[i] = alpha * inv_n;
     head_.backward(actor_.output(), n, dl_da_.data(), dl_dlogp_.data(),
                    head_grad_.data());
-    actor_.backward(n, head_grad_.data(), /*param_grads=*/true);
-    actor_opt_.step(actor_.params(), actor_.grads());
+    actor_.backward(n, head_grad_.data(), /*param_grads=*/true, nullptr, 0,
+                    workers());
+    actor_opt_.step(actor_.params(), actor_.grads(), workers());
     // dL_alpha/dlog_alpha = -(1/n) sum_i (log pi_i + Hbar)
     if (cfg_.autotune) {
       const float grad = -float(mean_logp + target_entropy_);
@@ -174,7 +181,7 @@ class SoftActorCritic : public ActorCritic {
 
   void run_actor(const float *obs, int n) {
     std::memcpy(actor_.input(), obs, sizeof(float) * std::size_t(n) * obs_dim_);
-    actor_.forward(n);
+    actor_.forward(n, workers());
   }
 
   SoftActorCriticConfig cfg_;
