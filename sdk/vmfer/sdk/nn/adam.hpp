@@ -47,19 +47,9 @@ class Adam {
     const double bc2 = 1.0 - std::pow(double(config_.beta2), double(t_));
     const float step_size = float(config_.lr / bc1);
     const float inv_sqrt_bc2 = float(1.0 / std::sqrt(bc2));
-    const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
-    const float c1 = 1.0f - b1, c2 = 1.0f - b2;
-    float *m = m_.data();
-    float *v = v_.data();
     split(workers, m_.size(), kMinSplitParams,
           [&](std::size_t begin, std::size_t end) {
-            for (std::size_t i = begin; i < end; ++i) {
-              const float g = grads[i];
-              m[i] = b1 * m[i] + c1 * g;
-              v[i] = b2 * v[i] + c2 * g * g;
-              params[i] -=
-                  step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bc2 + eps);
-            }
+            update(params, grads, begin, end, step_size, inv_sqrt_bc2);
           });
   }
 
@@ -81,6 +71,23 @@ class Adam {
   }
 
  private:
+  // The step of the entries [begin, end). Everything the loop reads is a
+  // local value or a pointer argument (nothing captured by reference that a
+  // store could alias), so that GCC vectorises it.
+  void update(float *params, const float *grads, std::size_t begin,
+              std::size_t end, float step_size, float inv_sqrt_bc2) {
+    const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
+    const float c1 = 1.0f - b1, c2 = 1.0f - b2;
+    float *m = m_.data();
+    float *v = v_.data();
+    for (std::size_t i = begin; i < end; ++i) {
+      const float g = grads[i];
+      m[i] = b1 * m[i] + c1 * g;
+      v[i] = b2 * v[i] + c2 * g * g;
+      params[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bc2 + eps);
+    }
+  }
+
   AdamConfig config_;
   std::uint64_t t_ = 0;
   std::vector<float> m_, v_;

@@ -245,13 +245,11 @@ class Mlp {
                         Workers *workers = nullptr) {
     if (source.sizes_ != sizes_)
       throw InvalidArgument("Mlp::soft_update_from: shape mismatch");
-    const float keep = 1.0f - tau;
-    const float *s = source.params_.data();
     float *t = params_.data();
+    const float *s = source.params_.data();
     split(workers, params_.size(), kMinSplitParams,
           [&](std::size_t begin, std::size_t end) {
-            for (std::size_t i = begin; i < end; ++i)
-              t[i] = keep * t[i] + tau * s[i];
+            polyak(t + begin, s + begin, end - begin, tau);
           });
   }
 
@@ -271,6 +269,14 @@ class Mlp {
  private:
   // Parameters per thread below which a Polyak update is not split.
   static constexpr std::size_t kMinSplitParams = 16384;
+
+  // t <- (1 - tau) t + tau s for count entries: a plain loop over its
+  // arguments (nothing captured by reference that a store could alias), so
+  // that GCC vectorises it.
+  static void polyak(float *t, const float *s, std::size_t count, float tau) {
+    const float keep = 1.0f - tau;
+    for (std::size_t i = 0; i < count; ++i) t[i] = keep * t[i] + tau * s[i];
+  }
 
   // Runs step(i, c0, c1) for i = 0 .. count-1 in order, each over the
   // columns [0, n): a step that can_split(i) allows runs on the workers,
