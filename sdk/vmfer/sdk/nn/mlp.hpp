@@ -80,10 +80,11 @@ namespace vmfer::sdk::nn {
 class Mlp {
  public:
   /// Splitting over threads (see the header): products are cut along
-  /// their columns at multiples of kSplitAlign, into parts of at least
-  /// kMinSplitColumns columns (from 64 columns on with two threads) and
-  /// kMinSplitWork multiply-adds each; below that, waking the other threads
-  /// costs about what they save.
+  /// their columns at multiples of kSplitAlign (for the same bits), into
+  /// parts of at least kMinSplitColumns columns (from 64 columns on with two
+  /// threads; fewer cost about what they save in waking the other thread)
+  /// and kMinSplitWork multiply-adds each (for the same bits: OpenBLAS's
+  /// blocked kernels, not its small-matrix ones).
   static constexpr int kSplitAlign = 12;
   static constexpr int kMinSplitColumns = 32;
   static constexpr double kMinSplitWork = 1 << 20;
