@@ -1,13 +1,20 @@
 // Tests of the SDK's neural-network core (vmfer/sdk/nn): finite-difference
 // checks of the MLP's parameter and input gradients, of the squashed
 // Gaussian head and of the tanh-to-box head, Adam against a hand-computed
-// step, Polyak averaging, parameter save/load and the ensemble target
-// reductions against hand values.
+// step, Polyak averaging, parameter save/load, the ensemble target
+// reductions against hand values, the cutting of a pass into ranges for the
+// compute threads, and the MLP passes, Adam and Polyak steps split over
+// threads against the one-thread ones, bit for bit.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <mutex>
+#include <set>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <vmfer/sdk/nn/nn.hpp>
@@ -31,6 +38,11 @@ double weighted_output(const Mlp &net, const std::vector<float> &c, int n) {
 
 void fill_random(float *x, std::size_t count, Rng &rng, double scale = 1.0) {
   for (std::size_t i = 0; i < count; ++i) x[i] = float(scale * rng.normal());
+}
+
+// The same bits (not only equal values: -0 and 0 differ).
+bool same_bits(const float *a, const float *b, std::size_t count) {
+  return std::memcmp(a, b, sizeof(float) * count) == 0;
 }
 
 // Central difference with step h; float32 forward passes.
@@ -408,4 +420,137 @@ TEST_CASE("target_values are the targets' outputs, their min target_min",
     CHECK(std::memcmp(values.data() + k * n, ref.data(), sizeof(float) * n) ==
           0);
   }
+}
+
+TEST_CASE("split cuts a range into aligned pieces, one per thread", "[nn]") {
+  Workers two(2);
+  CHECK(split_parts(nullptr, 1000, 32) == 1);
+  CHECK(split_parts(&two, 63, 32) == 1);  // below 2 x 32: not split
+  CHECK(split_parts(&two, 64, 32) == 2);
+  CHECK(split_parts(&two, 1000, 32) == 2);  // never more than the threads
+  for (std::size_t count : {33, 64, 100, 256, 1000})
+    for (int parts : {1, 2})
+      for (std::size_t align : {12, 16}) {
+        INFO(count << " items in " << parts << ", aligned to " << align);
+        std::size_t next = 0;
+        for (int p = 0; p < parts; ++p) {
+          const Range r = split_range(count, parts, p, align);
+          CHECK(r.begin == next);
+          CHECK(r.end > r.begin);
+          if (p > 0) CHECK(r.begin % align == 0);
+          next = r.end;
+        }
+        CHECK(next == count);
+      }
+  CHECK(split_range(256, 2, 0, 12).end == 132);  // the nearest multiple
+  // Each range once, on both threads.
+  std::mutex mutex;
+  std::set<std::thread::id> ids;
+  std::vector<int> seen(256, 0);
+  split(&two, seen.size(), 32, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) ++seen[i];
+    std::lock_guard<std::mutex> lock(mutex);
+    ids.insert(std::this_thread::get_id());
+  });
+  CHECK(ids.size() == 2);
+  CHECK(std::all_of(seen.begin(), seen.end(), [](int c) { return c == 1; }));
+}
+
+TEST_CASE("Workers::run refuses to be called from one of its tasks", "[nn]") {
+  Workers two(2);
+  CHECK_THROWS_AS(two.run(2, [&](int) { two.run(2, [](int) {}); }),
+                  std::logic_error);
+  int calls = 0;  // and still works afterwards
+  two.run(2, [&](int i) {
+    if (i == 0) ++calls;
+  });
+  CHECK(calls == 1);
+}
+
+TEST_CASE("Mlp passes split over two threads equal one thread bit for bit",
+          "[nn]") {
+  struct Shape {
+    std::vector<int> sizes;
+    int input_from;  // the first input row of dX (a critic's action rows)
+  };
+  // TD3's actor and critic at Hopper sizes, SAC's actor (2A outputs), a
+  // HalfCheetah critic, and odd sizes whose rows split unevenly.
+  const Shape shapes[] = {{{11, 256, 256, 3}, 0},
+                          {{14, 256, 256, 1}, 11},
+                          {{11, 256, 256, 6}, 0},
+                          {{23, 256, 256, 1}, 17},
+                          {{6, 64, 64, 6}, 2},
+                          {{5, 33, 17, 7}, 1},
+                          {{9, 40}, 3}};
+  const int max_batch = 257;
+  // As the algorithms compute: one BLAS thread per compute thread, and
+  // denormals flushed on the caller as on the worker threads.
+  set_blas_threads(1);
+  const FlushDenormals no_denormals;
+  Workers two(2);
+  for (const Shape &shape : shapes)
+    for (int n : {257, 256, 255, 101, 100, 77, 64, 63, 37, 1}) {
+      INFO("sizes " << shape.sizes.front() << ".." << shape.sizes.back() << " ("
+                    << shape.sizes.size() << " layers), n = " << n);
+      Rng init(17), rng(18);
+      Mlp one(shape.sizes, max_batch, init);
+      Mlp spread(one);
+      const int in = one.in_dim(), out = one.out_dim();
+      fill_random(one.input(), std::size_t(in) * n, rng);
+      std::memcpy(spread.input(), one.input(), sizeof(float) * in * n);
+      std::vector<float> dy(std::size_t(out) * n);
+      fill_random(dy.data(), dy.size(), rng);
+
+      const uint64_t runs = two.runs();
+      one.forward(n);
+      spread.forward(n, &two);
+      REQUIRE(same_bits(one.output(), spread.output(), std::size_t(out) * n));
+      // TD3's actor: its 256 x 256 layer is split from 64 columns on, in
+      // the forward pass, the chain and the weight gradient.
+      const bool hopper_actor =
+          shape.sizes == std::vector<int>{11, 256, 256, 3};
+      if (hopper_actor) CHECK(two.runs() - runs == (n >= 64 ? 1 : 0));
+
+      // Parameter and input gradients together.
+      const std::size_t dx_size = std::size_t(in - shape.input_from) * n;
+      std::vector<float> dx1(dx_size, -1.0f), dx2(dx_size, -2.0f);
+      one.backward(n, dy.data(), true, dx1.data(), shape.input_from);
+      spread.backward(n, dy.data(), true, dx2.data(), shape.input_from, &two);
+      CHECK(same_bits(one.grads(), spread.grads(), one.num_params()));
+      CHECK(same_bits(dx1.data(), dx2.data(), dx_size));
+
+      // Parameter gradients only (an actor), after another forward.
+      fill_random(one.input(), std::size_t(in) * n, rng);
+      std::memcpy(spread.input(), one.input(), sizeof(float) * in * n);
+      one.forward(n);
+      spread.forward(n, &two);
+      REQUIRE(same_bits(one.output(), spread.output(), std::size_t(out) * n));
+      const uint64_t before_backward = two.runs();
+      one.backward(n, dy.data(), true);
+      spread.backward(n, dy.data(), true, nullptr, 0, &two);
+      CHECK(same_bits(one.grads(), spread.grads(), one.num_params()));
+      if (hopper_actor)
+        CHECK(two.runs() - before_backward == (n >= 64 ? 2 : 0));
+
+      // The input gradient only (a critic in an actor step).
+      one.backward(n, dy.data(), false, dx1.data(), shape.input_from);
+      spread.backward(n, dy.data(), false, dx2.data(), shape.input_from, &two);
+      CHECK(same_bits(dx1.data(), dx2.data(), dx_size));
+
+      // Adam and Polyak on the gradients, split in ranges (TD3's actor has
+      // about 70k parameters: two ranges).
+      Adam adam1(one.num_params(), {}), adam2(one.num_params(), {});
+      Mlp target1(one), target2(one);
+      const uint64_t before_steps = two.runs();
+      for (int t = 0; t < 2; ++t) {
+        adam1.step(one.params(), one.grads());
+        adam2.step(spread.params(), spread.grads(), &two);
+        target1.soft_update_from(one, 0.005f);
+        target2.soft_update_from(spread, 0.005f, &two);
+      }
+      if (hopper_actor) CHECK(two.runs() - before_steps == 4);
+      CHECK(same_bits(one.params(), spread.params(), one.num_params()));
+      CHECK(same_bits(target1.params(), target2.params(), one.num_params()));
+      CHECK(adam1.second_moment() == adam2.second_moment());
+    }
 }
