@@ -2,7 +2,11 @@
 # End-to-end TD3 gradient updates per second through the real host, one
 # actor sampler at a time, with the replay holding N transitions.
 #
-#   bench/e2e/e2e_updates.sh [BUILD_DIR] [N] [UPDATE_STEPS] [ROUNDS]
+#   bench/e2e/e2e_updates.sh [BUILD_DIR] [N] [UPDATE_STEPS] [ROUNDS] [ALG]
+#
+# ALG (default td3) is the algorithm plugin; with redq every step is its G =
+# 20 critic updates, so the rates are environment steps per second.
+# VMFER_E2E_SAMPLERS="same vmf-uncertainty" times only those actor samplers.
 #
 # The replay is filled with N random warm-up steps on bench-env (obs 11,
 # action 3: Hopper's sizes), then UPDATE_STEPS steps run with one critic
@@ -18,6 +22,7 @@ build="${1:-build}"
 n="${2:-1000000}"
 updates="${3:-2000}"
 rounds="${4:-3}"
+alg="${5:-td3}"
 exe="$build/bin/vmfer"
 export VMFER_PLUGIN_PATH="$build/bench/plugins"
 tmp="$(mktemp -d)"
@@ -29,12 +34,13 @@ rate() {  # steps per CPU-second over the train.csv rows after warm-up
                      { s1 = $s; c1 = $c } END { printf "%.1f", (s1 - s0) / (c1 - c0) }' "$1"
 }
 
-samplers=(same uniform vmf-uncertainty vmf-rank)
+# VMFER_E2E_SAMPLERS (space-separated, "same" first) narrows the list.
+read -r -a samplers <<<"${VMFER_E2E_SAMPLERS:-same uniform vmf-uncertainty vmf-rank}"
 declare -A rates
 for ((round = 1; round <= rounds; round++)); do
   for sampler in "${samplers[@]}"; do
     out="$tmp/$sampler-$round"
-    "$exe" train --set env.plugin=bench-env --set algorithm.plugin=td3 \
+    "$exe" train --set env.plugin=bench-env --set algorithm.plugin="$alg" \
       --set actor_sampler.plugin="$sampler" \
       --set run.steps=$((n + updates)) --set run.warmup_steps="$n" \
       --set run.log_every=200 --set run.eval_episodes=0 --set run.progress=off \
@@ -50,8 +56,8 @@ paired() {
   awk -v a="$1" -v b="$2" 'BEGIN { n = split(a, x, " "); split(b, y, " ");
                                    for (i = 1; i <= n; i++) printf "%.3f ", x[i] / y[i] }'
 }
-printf "N = %s, %s update steps, %s rounds\n" "$n" "$updates" "$rounds"
-printf "%-18s %10s %14s   %s\n" "actor_sampler" "updates/s" "ratio to same" "(per round)"
+printf "%s, N = %s, %s update steps, %s rounds\n" "$alg" "$n" "$updates" "$rounds"
+printf "%-18s %10s %14s   %s\n" "actor_sampler" "steps/s" "ratio to same" "(per round)"
 for sampler in "${samplers[@]}"; do
   ratios="$(paired "${rates[$sampler]}" "${rates[same]}")"
   printf "%-18s %10s %14s   (%s)\n" "$sampler" "$(median "${rates[$sampler]}")" \
