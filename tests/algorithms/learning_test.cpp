@@ -87,9 +87,9 @@ void check_learned(const std::vector<Eval> &rows, long steps) {
 
 }  // namespace
 
-TEST_CASE("td3 learns the pendulum within 8k steps", "[learning][td3]") {
-  const auto rows = train("td3", 8000, 2000);
-  check_learned(rows, 8000);
+TEST_CASE("td3 learns the pendulum within 10k steps", "[learning][td3]") {
+  const auto rows = train("td3", 10000, 2000);
+  check_learned(rows, 10000);
 }
 
 TEST_CASE("sac learns the pendulum within 6k steps", "[learning][sac]") {

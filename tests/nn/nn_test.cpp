@@ -1,5 +1,6 @@
 // Tests of the SDK's neural-network core (vmfer/sdk/nn): finite-difference
-// checks of the MLP's parameter and input gradients, of the squashed
+// checks of the MLP's parameter and input gradients and a double-precision
+// reference of its passes at thin and wide shapes, of the squashed
 // Gaussian head and of the tanh-to-box head, Adam against a hand-computed
 // step, Polyak averaging, parameter save/load, the ensemble target
 // reductions against hand values, the cutting of a pass into ranges for the
@@ -147,6 +148,111 @@ TEST_CASE("Mlp parameter and input gradients match finite differences",
     CHECK(std::memcmp(net.grads(), grads.data(),
                       sizeof(float) * grads.size()) == 0);
   }
+}
+
+// Y, dLoss/dparams and dLoss/dX of an MLP in double precision, layer by
+// layer from the definitions (mlp.hpp's header), for dLoss/dY = dy.
+struct Reference {
+  std::vector<double> y, grads, dx;
+};
+Reference reference_passes(const Mlp &net, const float *x, const float *dy,
+                           int n) {
+  const std::vector<int> &s = net.sizes();
+  const int L = net.num_layers();
+  std::vector<std::vector<double>> a(L + 1);
+  a[0].assign(x, x + std::size_t(s[0]) * n);
+  for (int l = 0; l < L; ++l) {
+    const float *w = net.weight(l), *b = net.bias(l);
+    a[l + 1].assign(std::size_t(s[l + 1]) * n, 0.0);
+    for (int j = 0; j < n; ++j)
+      for (int r = 0; r < s[l + 1]; ++r) {
+        double z = b[r];
+        for (int c = 0; c < s[l]; ++c)
+          z += double(w[r + std::size_t(c) * s[l + 1]]) * a[l][c + j * s[l]];
+        a[l + 1][r + j * s[l + 1]] = l + 1 < L ? std::max(z, 0.0) : z;
+      }
+  }
+  Reference ref;
+  ref.y = a[L];
+  ref.grads.assign(net.num_params(), 0.0);
+  std::vector<double> g(dy, dy + std::size_t(s[L]) * n);
+  for (int l = L - 1; l >= 0; --l) {
+    const float *w = net.weight(l);
+    const std::size_t wo = std::size_t(w - net.params());
+    const std::size_t bo = std::size_t(net.bias(l) - net.params());
+    const int rows = s[l + 1], cols = s[l];
+    for (int j = 0; j < n; ++j)
+      for (int r = 0; r < rows; ++r) {
+        const double gr = g[r + j * rows];
+        ref.grads[bo + r] += gr;
+        for (int c = 0; c < cols; ++c)
+          ref.grads[wo + r + std::size_t(c) * rows] += gr * a[l][c + j * cols];
+      }
+    std::vector<double> below(std::size_t(cols) * n, 0.0);
+    for (int j = 0; j < n; ++j)
+      for (int c = 0; c < cols; ++c) {
+        double v = 0;
+        for (int r = 0; r < rows; ++r)
+          v += double(w[r + std::size_t(c) * rows]) * g[r + j * rows];
+        // The ReLU of the layer below (the input has none).
+        below[c + j * cols] = (l == 0 || a[l][c + j * cols] > 0) ? v : 0.0;
+      }
+    g.swap(below);
+  }
+  ref.dx = g;
+  return ref;
+}
+
+// Whether got equals want to float rounding: every entry within tol of the
+// largest magnitude in want.
+bool close_to(const float *got, const std::vector<double> &want, double tol) {
+  double scale = 0;
+  for (double v : want) scale = std::max(scale, std::fabs(v));
+  for (std::size_t i = 0; i < want.size(); ++i)
+    if (!(std::fabs(got[i] - want[i]) <= tol * scale + 1e-7)) return false;
+  return true;
+}
+
+TEST_CASE(
+    "Mlp passes equal a double-precision reference at thin and wide "
+    "shapes",
+    "[nn]") {
+  // Outputs of 1, 2, 3, 6, 7, 12 and 13 cross the thin kernels' limits
+  // (kThinForward, kThinWeightGrad, kThinChain) of the output layer, of a
+  // hidden layer and of the input gradient; 9 and 21 inputs leave tails
+  // past a multiple of 8.
+  const std::vector<std::vector<int>> shapes = {
+      {14, 64, 64, 1}, {11, 40, 2},    {9, 33, 3},       {21, 64, 6},
+      {4, 17, 7},      {7, 24, 12},    {6, 20, 13},      {3, 2, 16, 1},
+      {8, 5, 9, 2},    {13, 1, 12, 3}, {23, 256, 256, 1}};
+  Rng rng(29);
+  for (const auto &sizes : shapes)
+    for (int n : {1, 7, 37, 256}) {
+      INFO("sizes " << sizes.front() << ".." << sizes.back() << " ("
+                    << sizes.size() << " layers), n = " << n);
+      Mlp net(sizes, 256, rng);
+      const int in = net.in_dim(), out = net.out_dim();
+      std::vector<float> x(std::size_t(in) * n), dy(std::size_t(out) * n);
+      fill_random(x.data(), x.size(), rng);
+      fill_random(dy.data(), dy.size(), rng);
+      std::memcpy(net.input(), x.data(), sizeof(float) * x.size());
+      net.forward(n);
+      std::vector<float> dx(x.size());
+      net.backward(n, dy.data(), true, dx.data(), 0);
+      const Reference ref = reference_passes(net, x.data(), dy.data(), n);
+      CHECK(close_to(net.output(), ref.y, 1e-5));
+      CHECK(close_to(net.grads(), ref.grads, 1e-5));
+      CHECK(close_to(dx.data(), ref.dx, 1e-5));
+      // The trailing input rows alone, as a critic's action gradient.
+      const int from = in / 2;
+      std::vector<float> part(std::size_t(in - from) * n);
+      net.backward(n, dy.data(), false, part.data(), from);
+      std::vector<double> rows;
+      for (int j = 0; j < n; ++j)
+        for (int r = from; r < in; ++r)
+          rows.push_back(ref.dx[std::size_t(j) * in + r]);
+      CHECK(close_to(part.data(), rows, 1e-5));
+    }
 }
 
 TEST_CASE("Mlp refuses batches outside 1..max_batch", "[nn]") {

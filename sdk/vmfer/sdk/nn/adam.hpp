@@ -18,6 +18,7 @@
 
 #include "../error.hpp"
 #include "../state.hpp"
+#include "kernels.hpp"
 #include "workers.hpp"
 
 namespace vmfer::sdk::nn {
@@ -71,21 +72,14 @@ class Adam {
   }
 
  private:
-  // The step of the entries [begin, end). Everything the loop reads is a
-  // local value or a pointer argument (nothing captured by reference that a
-  // store could alias), so that GCC vectorises it.
+  // The step of the entries [begin, end) (kernels.hpp).
   void update(float *params, const float *grads, std::size_t begin,
               std::size_t end, float step_size, float inv_sqrt_bc2) {
-    const float b1 = config_.beta1, b2 = config_.beta2, eps = config_.eps;
-    const float c1 = 1.0f - b1, c2 = 1.0f - b2;
-    float *m = m_.data();
-    float *v = v_.data();
-    for (std::size_t i = begin; i < end; ++i) {
-      const float g = grads[i];
-      m[i] = b1 * m[i] + c1 * g;
-      v[i] = b2 * v[i] + c2 * g * g;
-      params[i] -= step_size * m[i] / (std::sqrt(v[i]) * inv_sqrt_bc2 + eps);
-    }
+    const float b1 = config_.beta1, b2 = config_.beta2;
+    const kernels::AdamStep step{b1,          b2,        1.0f - b1,   1.0f - b2,
+                                 config_.eps, step_size, inv_sqrt_bc2};
+    kernels::adam(params + begin, grads + begin, m_.data() + begin,
+                  v_.data() + begin, end - begin, step);
   }
 
   AdamConfig config_;

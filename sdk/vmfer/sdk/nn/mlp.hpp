@@ -28,6 +28,18 @@
 // then b_l), gradients in a second array of the same layout, so Adam, Polyak
 // averaging and save/load are single loops over plain data.
 //
+// Thin products. A product with a dimension of a few (the output layer of a
+// critic, d_L = 1, or of an actor, d_L = A or 2A; a first layer of a few
+// inputs; an action gradient of A rows) runs in OpenBLAS's blocked kernels
+// at a tenth to a half of their rate. Up to the widths kThinForward,
+// kThinWeightGrad and kThinChain it runs instead in the SDK's own loops
+// (kernels.hpp): the forward product and the input gradient as dot
+// products, the weight gradient summed over the samples in order, the step
+// into the layer below fused with its ReLU mask and bias sums. Their sums
+// are in a fixed order, so the bits depend on neither the machine nor the
+// thread count; they differ in the last bits from sgemm_'s (except the step
+// through one output, a single product per element).
+//
 // Split over threads. forward(n, workers) and backward(..., workers) cut a
 // pass over the threads of workers (workers.hpp) without changing one
 // floating-point operation or its order; nullptr, one thread or a batch of
@@ -73,6 +85,7 @@
 #include "../rng.hpp"
 #include "../state.hpp"
 #include "blas.hpp"
+#include "kernels.hpp"
 #include "workers.hpp"
 
 namespace vmfer::sdk::nn {
@@ -88,6 +101,18 @@ class Mlp {
   static constexpr int kSplitAlign = 12;
   static constexpr int kMinSplitColumns = 32;
   static constexpr double kMinSplitWork = 1 << 20;
+
+  /// Thin products (see the header): a layer of at most kThinForward
+  /// outputs runs its forward product (and an input gradient of at most
+  /// that many rows its product) as dot products, one of at most
+  /// kThinWeightGrad outputs or inputs its weight gradient, and one of at
+  /// most kThinChain outputs its backward step into the layer below, in
+  /// kernels.hpp instead of sgemm_: up to these widths the kernels took
+  /// less time than sgemm_ at 256 hidden units and a batch of 256
+  /// (bench/learner/thin_bench, docs/performance.md).
+  static constexpr int kThinForward = 7;
+  static constexpr int kThinWeightGrad = 15;
+  static constexpr int kThinChain = 2;
 
   Mlp() = default;
 
@@ -128,6 +153,16 @@ class Mlp {
     grad_.resize(layers);
     for (int l = 1; l < layers; ++l)
       grad_[l].assign(std::size_t(sizes_[l]) * max_batch_, 0.0f);
+    // W_l^T of the thin layers of more than one output (one output's W_l
+    // is its own transpose), and their transposed weight gradients.
+    wt_.resize(layers);
+    dwt_.resize(layers);
+    for (int l = 0; l < layers; ++l) {
+      const std::size_t count = std::size_t(sizes_[l + 1]) * sizes_[l];
+      if (needs_transpose(l)) wt_[l].assign(count, 0.0f);
+      if (sizes_[l + 1] > 1 && sizes_[l + 1] <= kThinWeightGrad)
+        dwt_[l].assign(count, 0.0f);
+    }
   }
 
   int num_layers() const { return int(sizes_.size()) - 1; }
@@ -178,6 +213,7 @@ class Mlp {
   /// header); never from inside a task of the same workers.
   void forward(int n, Workers *workers = nullptr) {
     check_n(n);
+    refresh_transposes();
     const int parts = split_parts(workers, std::size_t(n), kMinSplitColumns);
     const int least = smallest_part(n, parts);
     column_pass(
@@ -203,6 +239,7 @@ class Mlp {
     check_n(n);
     if (input_from < 0 || input_from >= in_dim())
       throw InvalidArgument("Mlp::backward: input_from out of range");
+    refresh_transposes();
     const int parts = split_parts(workers, std::size_t(n), kMinSplitColumns);
     if (parts == 1) {
       backward_serial(n, dy, param_grads, input_grad, input_from);
@@ -250,7 +287,7 @@ class Mlp {
     const float *s = source.params_.data();
     split(workers, params_.size(), kMinSplitParams,
           [&](std::size_t begin, std::size_t end) {
-            polyak(t + begin, s + begin, end - begin, tau);
+            kernels::polyak(t + begin, s + begin, end - begin, tau);
           });
   }
 
@@ -271,12 +308,31 @@ class Mlp {
   // Parameters per thread below which a Polyak update is not split.
   static constexpr std::size_t kMinSplitParams = 16384;
 
-  // t <- (1 - tau) t + tau s for count entries: a plain loop over its
-  // arguments (nothing captured by reference that a store could alias), so
-  // that GCC vectorises it.
-  static void polyak(float *t, const float *s, std::size_t count, float tau) {
-    const float keep = 1.0f - tau;
-    for (std::size_t i = 0; i < count; ++i) t[i] = keep * t[i] + tau * s[i];
+  // Whether layer l is thin in its forward product or its backward step
+  // and has more than one output, so that those read W_l^T from wt_.
+  bool needs_transpose(int l) const {
+    const int rows = sizes_[l + 1];
+    return rows > 1 && (rows <= kThinForward || rows <= kThinChain);
+  }
+
+  // wt_[l] = W_l^T (d_{l-1} x d_l) of the layers that read it, from the
+  // current parameters; before any pass, so that threads only read it.
+  void refresh_transposes() {
+    for (int l = 0; l < num_layers(); ++l) {
+      if (wt_[l].empty()) continue;
+      const int rows = sizes_[l + 1], cols = sizes_[l];
+      const float *w = weight(l);
+      float *t = wt_[l].data();
+      for (int c = 0; c < cols; ++c)
+        for (int r = 0; r < rows; ++r)
+          t[c + std::size_t(r) * cols] = w[r + std::size_t(c) * rows];
+    }
+  }
+
+  // W_l^T with leading dimension d_{l-1}, for a layer needs_transpose() or
+  // of one output.
+  const float *transposed_weight(int l) const {
+    return sizes_[l + 1] == 1 ? weight(l) : wt_[l].data();
   }
 
   // Runs step(i, c0, c1) for i = 0 .. count-1 in order, each over the
@@ -325,21 +381,21 @@ class Mlp {
     const int width = c1 - c0;
     const float *a = act_[l].data() + std::size_t(c0) * cols;
     float *z = act_[l + 1].data() + std::size_t(c0) * rows;
+    const bool hidden = l + 1 < num_layers();
+    if (rows <= kThinForward) {
+      // Z_l = (W_l^T)^T A_{l-1} + b_l as dot products.
+      kernels::dots(rows, width, cols, transposed_weight(l), cols, a, cols,
+                    bias(l), z, rows);
+      if (hidden) kernels::relu(z, std::size_t(rows) * width);
+      return;
+    }
     gemm(false, false, rows, width, cols, 1.0f, weight(l), rows, a, cols, 0.0f,
          z, rows);
-    const float *b = bias(l);
-    if (l + 1 < num_layers()) {
-      // Fused pass: A_l = max(Z_l + b_l, 0).
-      for (int j = 0; j < width; ++j) {
-        float *col = z + std::size_t(j) * rows;
-        for (int r = 0; r < rows; ++r) col[r] = std::max(col[r] + b[r], 0.0f);
-      }
-    } else {
-      for (int j = 0; j < width; ++j) {
-        float *col = z + std::size_t(j) * rows;
-        for (int r = 0; r < rows; ++r) col[r] += b[r];
-      }
-    }
+    // Fused pass: A_l = max(Z_l + b_l, 0), or Y = Z_L + b_L.
+    if (hidden)
+      kernels::bias_relu(z, bias(l), rows, width);
+    else
+      kernels::bias_add(z, bias(l), rows, width);
   }
 
   // The one-thread backward pass: layer after layer from the output, each
@@ -410,21 +466,31 @@ class Mlp {
   // c1-1 of layer l, rows of A_{l-1}); g is the whole G_l, d_{l+1} x n.
   void weight_grad(int l, int c0, int c1, int n, const float *g) {
     const int rows = sizes_[l + 1], cols = sizes_[l];
-    gemm(false, true, rows, c1 - c0, n, 1.0f, g, rows, act_[l].data() + c0,
-         cols, 0.0f, grads_.data() + w_offset_[l] + std::size_t(c0) * rows,
-         rows);
+    float *dw = grads_.data() + w_offset_[l];
+    const float *a = act_[l].data() + c0;
+    if (rows == 1) {  // dW_l^T is dW_l
+      kernels::thin_weight_grad(1, c1 - c0, n, g, a, cols, dw + c0, cols);
+    } else if (rows <= kThinWeightGrad) {
+      float *dwt = dwt_[l].data();
+      kernels::thin_weight_grad(rows, c1 - c0, n, g, a, cols, dwt + c0, cols);
+      for (int c = c0; c < c1; ++c)
+        for (int r = 0; r < rows; ++r)
+          dw[r + std::size_t(c) * rows] = dwt[c + std::size_t(r) * cols];
+    } else if (cols <= kThinWeightGrad && c0 == 0 && c1 == cols) {
+      // Few inputs (a first layer): dW_l = (A_{l-1} G_l^T)^T with the roles
+      // exchanged, which gives dW_l in its own layout. (A dW_l of so few
+      // columns is never cut.)
+      kernels::thin_weight_grad(cols, rows, n, a, g, rows, dw, rows);
+    } else {
+      gemm(false, true, rows, c1 - c0, n, 1.0f, g, rows, a, cols, 0.0f,
+           dw + std::size_t(c0) * rows, rows);
+    }
   }
 
   // db_l = G_l 1: each row summed over the samples j = 0 .. n-1 in order,
   // the order of the fused sum in chain_grad().
   void bias_grad(int l, int n, const float *g) {
-    const int rows = sizes_[l + 1];
-    float *db = grads_.data() + b_offset_[l];
-    std::fill(db, db + rows, 0.0f);
-    for (int j = 0; j < n; ++j) {
-      const float *col = g + std::size_t(j) * rows;
-      for (int r = 0; r < rows; ++r) db[r] += col[r];
-    }
+    kernels::row_sums(g, sizes_[l + 1], n, grads_.data() + b_offset_[l]);
   }
 
   // G_{l-1} = (W_l^T G_l) .* [A_{l-1} > 0] into grad_[l], for the columns
@@ -434,23 +500,16 @@ class Mlp {
     const int rows = sizes_[l + 1], cols = sizes_[l];
     const int width = c1 - c0;
     float *next = grad_[l].data() + std::size_t(c0) * cols;
-    gemm(true, false, cols, width, rows, 1.0f, weight(l), rows,
-         g + std::size_t(c0) * rows, rows, 0.0f, next, cols);
     const float *a = act_[l].data() + std::size_t(c0) * cols;
-    if (db) std::fill(db, db + cols, 0.0f);
-    for (int j = 0; j < width; ++j) {
-      float *col = next + std::size_t(j) * cols;
-      const float *acol = a + std::size_t(j) * cols;
-      if (db) {
-        for (int r = 0; r < cols; ++r) {
-          const float v = acol[r] > 0.0f ? col[r] : 0.0f;
-          col[r] = v;
-          db[r] += v;
-        }
-      } else {
-        for (int r = 0; r < cols; ++r) col[r] = acol[r] > 0.0f ? col[r] : 0.0f;
-      }
+    const float *gc = g + std::size_t(c0) * rows;
+    if (rows <= kThinChain) {
+      kernels::thin_chain(cols, width, rows, transposed_weight(l), gc, a, next,
+                          db);
+      return;
     }
+    gemm(true, false, cols, width, rows, 1.0f, weight(l), rows, gc, rows, 0.0f,
+         next, cols);
+    kernels::relu_mask(next, a, cols, width, db);
   }
 
   // dX[input_from:, c0:c1] = W_1[:, input_from:]^T G_1[:, c0:c1]: the
@@ -459,10 +518,14 @@ class Mlp {
                           int input_from) const {
     const int rows = sizes_[1], cols = sizes_[0];
     const int want = cols - input_from;
-    gemm(true, false, want, c1 - c0, rows, 1.0f,
-         weight(0) + std::size_t(input_from) * rows, rows,
-         g + std::size_t(c0) * rows, rows, 0.0f,
-         input_grad + std::size_t(c0) * want, want);
+    const float *w = weight(0) + std::size_t(input_from) * rows;
+    const float *gc = g + std::size_t(c0) * rows;
+    float *out = input_grad + std::size_t(c0) * want;
+    if (want <= kThinForward)
+      kernels::dots(want, c1 - c0, rows, w, rows, gc, rows, nullptr, out, want);
+    else
+      gemm(true, false, want, c1 - c0, rows, 1.0f, w, rows, gc, rows, 0.0f, out,
+           want);
   }
 
   void check_n(int n) const {
@@ -478,6 +541,8 @@ class Mlp {
   std::vector<float> params_, grads_;
   std::vector<std::vector<float>> act_;   // A_0 = X .. A_L = Y
   std::vector<std::vector<float>> grad_;  // G_1 .. G_{L-1} (grad_[0] empty)
+  std::vector<std::vector<float>> wt_;    // W_l^T where needs_transpose(l)
+  std::vector<std::vector<float>> dwt_;   // dW_l^T of thin weight gradients
 };
 
 }  // namespace vmfer::sdk::nn
