@@ -488,3 +488,67 @@ TEST_CASE("RankCdf draws ranks with P(r) = r^-alpha / C(N)",
     tv += std::fabs(count[r] / draws - cdf.probability(r, n));
   CHECK(tv / 2 < 0.01);
 }
+
+TEST_CASE("SumTree::find_many and set_many equal find and set in turn",
+          "[samplers][replay]") {
+  Rng rng(41);
+  for (std::uint64_t capacity : {1u, 2u, 7u, 1000u, 70000u}) {
+    INFO("capacity " << capacity);
+    SumTree one(capacity), many(capacity);
+    std::vector<std::uint64_t> slots;
+    std::vector<double> values;
+    for (int round = 0; round < 20; ++round) {
+      // A batch with repeated slots and zero values, as a sampler's
+      // feedback may hold.
+      const std::size_t n = 1 + rng.below(300);
+      slots.resize(n);
+      values.resize(n);
+      for (std::size_t j = 0; j < n; ++j) {
+        slots[j] = rng.below(capacity);
+        values[j] = rng.below(8) == 0 ? 0.0 : rng.uniform() * 3.0;
+      }
+      for (std::size_t j = 0; j < n; ++j) one.set(slots[j], values[j]);
+      many.set_many(slots.data(), values.data(), n);
+      for (std::uint64_t i = 0; i < capacity; ++i)
+        REQUIRE(many.get(i) == one.get(i));
+      REQUIRE(many.total() == one.total());
+      REQUIRE(many.sum_squares() == one.sum_squares());
+      if (!(one.total() > 0.0)) continue;
+      std::vector<double> u(n);
+      for (double &x : u) x = rng.uniform() * one.total();
+      u[0] = one.total();  // rounding past the end: the last non-zero leaf
+      std::vector<std::uint64_t> got(n);
+      many.find_many(u.data(), n, got.data());
+      for (std::size_t j = 0; j < n; ++j) REQUIRE(got[j] == one.find(u[j]));
+    }
+  }
+}
+
+TEST_CASE("RankTree::select_many and RankCdf::draw_many equal select and draw",
+          "[samplers][replay]") {
+  Rng rng(43);
+  for (std::uint64_t capacity : {1u, 3u, 500u, 200000u}) {
+    INFO("capacity " << capacity);
+    RankTree tree(capacity);
+    RankCdf cdf(capacity, 1.0);
+    // Grow the tree in steps so that selects meet every height.
+    for (std::uint64_t filled = 0; filled < capacity;) {
+      const std::uint64_t next = std::min(capacity, 1 + filled * 3);
+      for (std::uint64_t s = filled; s < next; ++s)
+        tree.set(s, rng.uniform(), s);
+      filled = next;
+      const std::size_t n = 1 + rng.below(600);
+      std::vector<double> u(n);
+      for (double &x : u) x = rng.uniform();
+      u[0] = 0.0;
+      std::vector<std::uint64_t> ranks(n), slots(n);
+      cdf.draw_many(u.data(), n, tree.size(), ranks.data());
+      for (std::size_t j = 0; j < n; ++j)
+        REQUIRE(ranks[j] == cdf.draw(u[j], tree.size()));
+      ranks[n - 1] = tree.size();  // the last rank
+      tree.select_many(ranks.data(), n, slots.data());
+      for (std::size_t j = 0; j < n; ++j)
+        REQUIRE(slots[j] == tree.select(ranks[j]));
+    }
+  }
+}

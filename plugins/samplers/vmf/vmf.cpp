@@ -123,6 +123,7 @@ class VmfBase : public Sampler {
     setup_.source_count = 0;
     scratch_.resize(2 * static_cast<std::size_t>(action_dim_));
     fresh_.resize(setup_.max_batch_size);
+    draws_.resize(std::max<uint32_t>(1, setup_.max_batch_size));
     batch_slot_.resize(setup_.max_batch_size);
     batch_p_.resize(setup_.max_batch_size);
   }
@@ -251,6 +252,7 @@ class VmfBase : public Sampler {
   Rng rng_;
   std::vector<double> scratch_;  // 2 d: vmf_fit's work space
   std::vector<double> fresh_;    // max_batch_size: p of each feedback sample
+  std::vector<double> draws_;    // max_batch_size: sample()'s uniform draws
   // max_batch_size each: the stored slots of one update() and their p.
   std::vector<uint64_t> batch_slot_;
   std::vector<double> batch_p_;
@@ -283,10 +285,16 @@ class VmfUncertainty final : public VmfBase {
     if (book_.count() == 0)
       throw InvalidState(id_ + ": sample: no transition has been inserted");
     const double total = sum_.total();
-    for (uint32_t i = 0; i < n; ++i) {
-      slot[i] = sum_.find(rng_.uniform() * total);  // P(j) = p_j / sum p
-      weight[i] = 1.0f;
+    // P(j) = p_j / sum p: u_i ~ U[0, sum p), slot i = the leaf holding u_i,
+    // the descents in groups (find_many); at most a batch's worth at a
+    // time.
+    for (uint32_t done = 0; done < n;) {
+      const uint32_t m = std::min<uint32_t>(n - done, uint32_t(draws_.size()));
+      for (uint32_t i = 0; i < m; ++i) draws_[i] = rng_.uniform() * total;
+      sum_.find_many(draws_.data(), m, slot + done);
+      done += m;
     }
+    std::fill(weight, weight + n, 1.0f);
   }
 
   void save(StateWriter &w) const override {
@@ -316,6 +324,9 @@ class VmfUncertainty final : public VmfBase {
 
  protected:
   void store(uint64_t slot, double p) override { sum_.set(slot, p); }
+  void store_batch(uint32_t n, const uint64_t *slot, const double *p) override {
+    sum_.set_many(slot, p, n);
+  }
   double ess_fraction() const override {
     const double t = sum_.total();
     return t * t / (static_cast<double>(book_.count()) * sum_.sum_squares());
@@ -353,17 +364,23 @@ class VmfRank final : public VmfBase {
       : VmfBase(rank_context("vmf-rank", ctx), "vmf-rank"),
         tree_(setup_.capacity),
         cdf_(setup_.capacity, ctx.params.real("alpha")),
-        batch_gen_(setup_.max_batch_size) {}
+        batch_gen_(setup_.max_batch_size),
+        ranks_(draws_.size()) {}
 
   void sample(uint32_t n, double, uint64_t *slot, float *weight) override {
     const uint64_t size = tree_.size();
     if (size == 0)
       throw InvalidState(id_ + ": sample: no transition has been inserted");
-    for (uint32_t i = 0; i < n; ++i) {
-      // r ~ P(r) = r^-alpha / C(N), then the slot of rank r.
-      slot[i] = tree_.select(cdf_.draw(rng_.uniform(), size));
-      weight[i] = 1.0f;
+    // r_i ~ P(r) = r^-alpha / C(N), then slot i = the slot of rank r_i;
+    // each step for a batch's worth at a time, its cache misses overlapped.
+    for (uint32_t done = 0; done < n;) {
+      const uint32_t m = std::min<uint32_t>(n - done, uint32_t(draws_.size()));
+      for (uint32_t i = 0; i < m; ++i) draws_[i] = rng_.uniform();
+      cdf_.draw_many(draws_.data(), m, size, ranks_.data());
+      tree_.select_many(ranks_.data(), m, slot + done);
+      done += m;
     }
+    std::fill(weight, weight + n, 1.0f);
   }
 
   void save(StateWriter &w) const override {
@@ -412,6 +429,7 @@ class VmfRank final : public VmfBase {
   RankTree tree_;                    // stored slots ordered by p descending
   RankCdf cdf_;                      // C(r) = sum_{j<=r} j^-alpha
   std::vector<uint64_t> batch_gen_;  // max_batch_size: store_batch's salts
+  std::vector<uint64_t> ranks_;      // max_batch_size: sample()'s ranks
 };
 
 }  // namespace

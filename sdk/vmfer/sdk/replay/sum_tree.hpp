@@ -16,6 +16,12 @@
 // Layout: `leaves` = capacity rounded up to a power of two; node 1 is the
 // root, node k has children 2k and 2k + 1, leaf i is node leaves + i. Unused
 // leaves hold 0 (sum tree) or +inf (min tree) and are never drawn.
+//
+// At a million slots the tree takes 16 MB and the lower levels of every
+// descent miss the cache. find_many() and set_many() do a batch's
+// descents and path updates a level at a time, asking for the next level's
+// nodes of the whole group before reading the first of them, so that the
+// misses overlap; their results are those of find() and set() one by one.
 #pragma once
 
 #include <algorithm>
@@ -25,6 +31,7 @@
 
 #include "../error.hpp"
 #include "../state.hpp"
+#include "prefetch.hpp"
 
 namespace vmfer::sdk::replay {
 
@@ -57,6 +64,42 @@ class SumTree {
     if (++changes_ >= capacity_) resync_squares();
   }
 
+  /// set(slots[j], values[j]) for j = 0 .. n-1 in that order, with the
+  /// same result (every sum is recomputed from its children, so the tree
+  /// ends the same whatever the order of the paths), the leaves first and
+  /// then the inner sums a level at a time, each sum once. scratch_ holds
+  /// the nodes of a level; it grows to n once.
+  void set_many(const std::uint64_t *slots, const double *values,
+                std::size_t n) {
+    for (std::size_t j = 0; j < n; ++j) prefetch(&node_[leaves_ + slots[j]]);
+    std::vector<std::uint64_t> &level = scratch_;
+    level.resize(n);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::uint64_t k = leaves_ + slots[j];
+      const double old = node_[k], v = values[j];
+      node_[k] = v;
+      squares_ += v * v - old * old;
+      if (++changes_ >= capacity_) resync_squares();
+      level[j] = k;
+    }
+    std::sort(level.begin(), level.end());
+    std::size_t count = n;
+    while (count > 0 && level[0] > 1) {
+      // The parents of this level's nodes, each once, in order.
+      std::size_t m = 0;
+      for (std::size_t j = 0; j < count; ++j) {
+        const std::uint64_t parent = level[j] >> 1;
+        if (m == 0 || level[m - 1] != parent) level[m++] = parent;
+      }
+      for (std::size_t j = 0; j < m; ++j) prefetch(&node_[2 * level[j]]);
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::uint64_t k = level[j];
+        node_[k] = node_[2 * k] + node_[2 * k + 1];
+      }
+      count = m;
+    }
+  }
+
   double get(std::uint64_t i) const { return node_[leaves_ + i]; }
   /// sum_i p_i.
   double total() const { return node_[1]; }
@@ -80,6 +123,35 @@ class SumTree {
       }
     }
     return k - leaves_;
+  }
+
+  /// out[j] = find(u[j]) for j = 0 .. n-1: the descents of kGroup draws at
+  /// a time, a level at a time, each level's children requested for the
+  /// whole group before the first is read.
+  void find_many(const double *u, std::size_t n, std::uint64_t *out) const {
+    for (std::size_t g = 0; g < n; g += kGroup) {
+      const std::size_t m = std::min(kGroup, n - g);
+      std::uint64_t k[kGroup];
+      double rest[kGroup];
+      for (std::size_t j = 0; j < m; ++j) {
+        k[j] = 1;
+        rest[j] = u[g + j];
+      }
+      for (std::uint64_t width = 1; width < leaves_; width <<= 1) {
+        for (std::size_t j = 0; j < m; ++j) prefetch(&node_[2 * k[j]]);
+        for (std::size_t j = 0; j < m; ++j) {
+          // As find(): right only when the right subtree holds mass.
+          const double left = node_[2 * k[j]];
+          if (rest[j] < left || node_[2 * k[j] + 1] <= 0.0) {
+            k[j] = 2 * k[j];
+          } else {
+            rest[j] -= left;
+            k[j] = 2 * k[j] + 1;
+          }
+        }
+      }
+      for (std::size_t j = 0; j < m; ++j) out[g + j] = k[j] - leaves_;
+    }
   }
 
   /// Sets every leaf from values (capacity entries) in O(N).
@@ -121,6 +193,8 @@ class SumTree {
 
  private:
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  // Descents of find_many() in flight together.
+  static constexpr std::size_t kGroup = 32;
 
   void resync_squares() {
     double s = 0.0;
@@ -137,6 +211,7 @@ class SumTree {
   std::vector<double> node_;  // 2 * leaves_: node 1 the root
   double squares_ = 0.0;
   std::uint64_t changes_ = 0;
+  std::vector<std::uint64_t> scratch_;  // set_many(): one level's nodes
 };
 
 /// Min segment tree over `capacity` values; empty leaves are +inf. Gives the
