@@ -12,9 +12,10 @@
 // Also times std::sort of N (priority, slot) pairs: the cost of the full
 // re-sort per actor update that rank-based sampling avoids.
 //
-// Last, the rank structure (RankTree) alone: select, draw + select, and
+// Last, the structures alone: the RankTree's select, draw + select, and
 // re-keying random slots with set() one at a time against set_many() of
-// batches of 256, in turns on the same tree.
+// batches of 256, in turns on the same tree; and the SumTree's find() and
+// set() one at a time against find_many() and set_many() of 256.
 //
 // Usage: bench_samplers [iterations] [N ...]   (default 2000 1e5 1e6 2e6)
 #include <algorithm>
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include <vmfer/sdk/replay/rank_tree.hpp>
+#include <vmfer/sdk/replay/sum_tree.hpp>
 #include <vmfer/sdk/rng.hpp>
 
 #include "harness.hpp"
@@ -192,6 +194,52 @@ void rank_tree_alone(uint64_t n) {
               sink == 42 ? " " : "");
 }
 
+// The SumTree of n slots alone: proportional draws and priority changes of
+// batches of 256, one at a time and batched, in turns on the same tree.
+void sum_tree_alone(uint64_t n) {
+  using vmfer::sdk::replay::SumTree;
+  vmfer::sdk::Rng rng(5);
+  SumTree tree(n);
+  for (uint64_t i = 0; i < n; ++i) tree.set(i, 0.5 + rng.uniform());
+  std::vector<double> u(kBatch), value(kBatch);
+  std::vector<uint64_t> slot(kBatch), found(kBatch);
+  double find_s = 0, find_many_s = 0, set_s = 0, set_many_s = 0;
+  uint64_t sink = 0;
+  const int rounds = 1000;
+  for (int round = 0; round < rounds; ++round) {
+    const bool batch_first = round % 2 == 1;
+    for (bool batched : {batch_first, !batch_first}) {
+      const double total = tree.total();
+      for (uint32_t j = 0; j < kBatch; ++j) {
+        u[j] = rng.uniform() * total;
+        slot[j] = rng.below(n);
+        value[j] = 0.5 + rng.uniform();
+      }
+      const auto t0 = Clock::now();
+      if (batched) {
+        tree.find_many(u.data(), kBatch, found.data());
+      } else {
+        for (uint32_t j = 0; j < kBatch; ++j) found[j] = tree.find(u[j]);
+      }
+      const auto t1 = Clock::now();
+      if (batched) {
+        tree.set_many(slot.data(), value.data(), kBatch);
+      } else {
+        for (uint32_t j = 0; j < kBatch; ++j) tree.set(slot[j], value[j]);
+      }
+      const auto t2 = Clock::now();
+      (batched ? find_many_s : find_s) += seconds(t0, t1);
+      (batched ? set_many_s : set_s) += seconds(t1, t2);
+      sink += found[round % kBatch];
+    }
+  }
+  const double per = 1e9 / (double(rounds) * kBatch);
+  std::printf("| %llu | %.0f | %.0f | %.0f | %.0f |%s\n",
+              static_cast<unsigned long long>(n), find_s * per,
+              find_many_s * per, set_s * per, set_many_s * per,
+              sink == 42 ? " " : "");
+}
+
 /// Milliseconds of one std::sort of n (priority, slot) pairs, descending.
 double full_sort_ms(uint64_t n) {
   vmfer::sdk::Rng rng(9);
@@ -243,5 +291,10 @@ int main(int argc, char **argv) {
       "set_many / set |\n");
   std::printf("|---:|---:|---:|---:|---:|---:|---:|\n");
   for (uint64_t n : sizes) rank_tree_alone(n);
+  std::printf(
+      "\n| SumTree alone: N | find (ns) | find_many of 256 (ns per draw) | "
+      "set (ns) | set_many of 256 (ns per slot) |\n");
+  std::printf("|---:|---:|---:|---:|---:|\n");
+  for (uint64_t n : sizes) sum_tree_alone(n);
   return 0;
 }

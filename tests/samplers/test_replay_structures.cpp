@@ -492,7 +492,8 @@ TEST_CASE("RankCdf draws ranks with P(r) = r^-alpha / C(N)",
 TEST_CASE("SumTree::find_many and set_many equal find and set in turn",
           "[samplers][replay]") {
   Rng rng(41);
-  for (std::uint64_t capacity : {1u, 2u, 7u, 1000u, 70000u}) {
+  // The last two batch their descents (2^19 leaves and more).
+  for (std::uint64_t capacity : {1u, 2u, 7u, 1000u, 70000u, 524288u, 600001u}) {
     INFO("capacity " << capacity);
     SumTree one(capacity), many(capacity);
     std::vector<std::uint64_t> slots;
@@ -520,35 +521,6 @@ TEST_CASE("SumTree::find_many and set_many equal find and set in turn",
       std::vector<std::uint64_t> got(n);
       many.find_many(u.data(), n, got.data());
       for (std::size_t j = 0; j < n; ++j) REQUIRE(got[j] == one.find(u[j]));
-    }
-  }
-}
-
-TEST_CASE("RankTree::select_many and RankCdf::draw_many equal select and draw",
-          "[samplers][replay]") {
-  Rng rng(43);
-  for (std::uint64_t capacity : {1u, 3u, 500u, 200000u}) {
-    INFO("capacity " << capacity);
-    RankTree tree(capacity);
-    RankCdf cdf(capacity, 1.0);
-    // Grow the tree in steps so that selects meet every height.
-    for (std::uint64_t filled = 0; filled < capacity;) {
-      const std::uint64_t next = std::min(capacity, 1 + filled * 3);
-      for (std::uint64_t s = filled; s < next; ++s)
-        tree.set(s, rng.uniform(), s);
-      filled = next;
-      const std::size_t n = 1 + rng.below(600);
-      std::vector<double> u(n);
-      for (double &x : u) x = rng.uniform();
-      u[0] = 0.0;
-      std::vector<std::uint64_t> ranks(n), slots(n);
-      cdf.draw_many(u.data(), n, tree.size(), ranks.data());
-      for (std::size_t j = 0; j < n; ++j)
-        REQUIRE(ranks[j] == cdf.draw(u[j], tree.size()));
-      ranks[n - 1] = tree.size();  // the last rank
-      tree.select_many(ranks.data(), n, slots.data());
-      for (std::size_t j = 0; j < n; ++j)
-        REQUIRE(slots[j] == tree.select(ranks[j]));
     }
   }
 }

@@ -364,23 +364,17 @@ class VmfRank final : public VmfBase {
       : VmfBase(rank_context("vmf-rank", ctx), "vmf-rank"),
         tree_(setup_.capacity),
         cdf_(setup_.capacity, ctx.params.real("alpha")),
-        batch_gen_(setup_.max_batch_size),
-        ranks_(draws_.size()) {}
+        batch_gen_(setup_.max_batch_size) {}
 
   void sample(uint32_t n, double, uint64_t *slot, float *weight) override {
     const uint64_t size = tree_.size();
     if (size == 0)
       throw InvalidState(id_ + ": sample: no transition has been inserted");
-    // r_i ~ P(r) = r^-alpha / C(N), then slot i = the slot of rank r_i;
-    // each step for a batch's worth at a time, its cache misses overlapped.
-    for (uint32_t done = 0; done < n;) {
-      const uint32_t m = std::min<uint32_t>(n - done, uint32_t(draws_.size()));
-      for (uint32_t i = 0; i < m; ++i) draws_[i] = rng_.uniform();
-      cdf_.draw_many(draws_.data(), m, size, ranks_.data());
-      tree_.select_many(ranks_.data(), m, slot + done);
-      done += m;
+    for (uint32_t i = 0; i < n; ++i) {
+      // r ~ P(r) = r^-alpha / C(N), then the slot of rank r.
+      slot[i] = tree_.select(cdf_.draw(rng_.uniform(), size));
+      weight[i] = 1.0f;
     }
-    std::fill(weight, weight + n, 1.0f);
   }
 
   void save(StateWriter &w) const override {
@@ -429,7 +423,6 @@ class VmfRank final : public VmfBase {
   RankTree tree_;                    // stored slots ordered by p descending
   RankCdf cdf_;                      // C(r) = sum_{j<=r} j^-alpha
   std::vector<uint64_t> batch_gen_;  // max_batch_size: store_batch's salts
-  std::vector<uint64_t> ranks_;      // max_batch_size: sample()'s ranks
 };
 
 }  // namespace

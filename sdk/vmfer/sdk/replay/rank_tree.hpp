@@ -220,42 +220,6 @@ class RankTree {
     return leaves_[node].tag[r - 1] & 0xffffffffULL;
   }
 
-  /// out[j] = select(r[j]) for j = 0 .. n-1: kGroup descents at a time, a
-  /// level at a time, the counts and then the child of each descent's node
-  /// requested for the whole group before the first is read, so that their
-  /// cache misses overlap.
-  void select_many(const std::uint64_t *r, std::size_t n,
-                   std::uint64_t *out) const {
-    for (std::size_t g = 0; g < n; g += kGroup) {
-      const std::size_t m = std::min(kGroup, n - g);
-      std::uint32_t node[kGroup], child[kGroup];
-      std::uint64_t rest[kGroup];
-      for (std::size_t j = 0; j < m; ++j) {
-        node[j] = root_;
-        rest[j] = r[g + j];
-      }
-      for (std::uint32_t level = 0; level < height_; ++level) {
-        for (std::size_t j = 0; j < m; ++j) {
-          const Inner &in = inners_[node[j]];
-          prefetch(in.count, sizeof(std::uint32_t) * in.n);
-        }
-        for (std::size_t j = 0; j < m; ++j) {
-          const Inner &in = inners_[node[j]];
-          std::uint32_t i = 0;
-          while (rest[j] > in.count[i]) rest[j] -= in.count[i++];
-          child[j] = i;
-          prefetch(&in.child[i], sizeof(std::uint32_t));
-        }
-        for (std::size_t j = 0; j < m; ++j)
-          node[j] = inners_[node[j]].child[child[j]];
-      }
-      for (std::size_t j = 0; j < m; ++j)
-        prefetch(&leaves_[node[j]].tag[rest[j] - 1], sizeof(std::uint64_t));
-      for (std::size_t j = 0; j < m; ++j)
-        out[g + j] = leaves_[node[j]].tag[rest[j] - 1] & 0xffffffffULL;
-    }
-  }
-
   /// The rank (1-based) of a slot in the tree. O(log N).
   std::uint64_t rank_of(std::uint64_t slot) const {
     if (!in_[slot])
@@ -656,41 +620,6 @@ class RankCdf {
       }
     }
     return lo + 1;
-  }
-
-  /// out[j] = draw(u[j], n) for j = 0 .. count-1: the binary searches of
-  /// kGroup draws in step, each step's probes requested for the whole group
-  /// before the first is read, so that their cache misses overlap.
-  void draw_many(const double *u, std::size_t count, std::uint64_t n,
-                 std::uint64_t *out) const {
-    constexpr std::size_t kGroup = 32;
-    const double c = total(n);
-    for (std::size_t g = 0; g < count; g += kGroup) {
-      const std::size_t m = std::min(kGroup, count - g);
-      std::uint64_t lo[kGroup], hi[kGroup];
-      double target[kGroup];
-      for (std::size_t j = 0; j < m; ++j) {
-        lo[j] = 0;
-        hi[j] = n - 1;
-        target[j] = u[g + j] * c;
-      }
-      for (bool open = n > 1; open;) {
-        for (std::size_t j = 0; j < m; ++j)
-          if (lo[j] < hi[j]) prefetch(&cdf_[lo[j] + (hi[j] - lo[j]) / 2]);
-        open = false;
-        for (std::size_t j = 0; j < m; ++j) {
-          if (lo[j] >= hi[j]) continue;
-          const std::uint64_t mid = lo[j] + (hi[j] - lo[j]) / 2;
-          if (cdf_[mid] > target[j]) {
-            hi[j] = mid;
-          } else {
-            lo[j] = mid + 1;
-          }
-          open = open || lo[j] < hi[j];
-        }
-      }
-      for (std::size_t j = 0; j < m; ++j) out[g + j] = lo[j] + 1;
-    }
   }
 
   /// Effective sample size divided by n: (sum P)^2 / (n sum P^2) =

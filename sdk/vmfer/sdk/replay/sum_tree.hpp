@@ -25,6 +25,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -65,38 +66,35 @@ class SumTree {
   }
 
   /// set(slots[j], values[j]) for j = 0 .. n-1 in that order, with the
-  /// same result (every sum is recomputed from its children, so the tree
-  /// ends the same whatever the order of the paths), the leaves first and
-  /// then the inner sums a level at a time, each sum once. scratch_ holds
-  /// the nodes of a level; it grows to n once.
+  /// same result: every sum is recomputed from its children, so the tree
+  /// ends the same whatever the order of the paths. From kBatchFrom leaves
+  /// on, the leaves are set first and then the inner sums a level at a
+  /// time, each level's children requested for the whole batch before the
+  /// first is read (a node on two paths is recomputed twice, to the same
+  /// value). path_ holds the batch's nodes of a level; it grows to n once.
   void set_many(const std::uint64_t *slots, const double *values,
                 std::size_t n) {
+    if (leaves_ < kBatchFrom) {
+      for (std::size_t j = 0; j < n; ++j) set(slots[j], values[j]);
+      return;
+    }
     for (std::size_t j = 0; j < n; ++j) prefetch(&node_[leaves_ + slots[j]]);
-    std::vector<std::uint64_t> &level = scratch_;
-    level.resize(n);
+    path_.resize(n);
     for (std::size_t j = 0; j < n; ++j) {
       const std::uint64_t k = leaves_ + slots[j];
       const double old = node_[k], v = values[j];
       node_[k] = v;
       squares_ += v * v - old * old;
       if (++changes_ >= capacity_) resync_squares();
-      level[j] = k;
+      path_[j] = k >> 1;
     }
-    std::sort(level.begin(), level.end());
-    std::size_t count = n;
-    while (count > 0 && level[0] > 1) {
-      // The parents of this level's nodes, each once, in order.
-      std::size_t m = 0;
-      for (std::size_t j = 0; j < count; ++j) {
-        const std::uint64_t parent = level[j] >> 1;
-        if (m == 0 || level[m - 1] != parent) level[m++] = parent;
-      }
-      for (std::size_t j = 0; j < m; ++j) prefetch(&node_[2 * level[j]]);
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::uint64_t k = level[j];
+    for (std::uint64_t width = leaves_ >> 1; width >= 1; width >>= 1) {
+      for (std::size_t j = 0; j < n; ++j) prefetch(&node_[2 * path_[j]]);
+      for (std::size_t j = 0; j < n; ++j) {
+        const std::uint64_t k = path_[j];
         node_[k] = node_[2 * k] + node_[2 * k + 1];
+        path_[j] = k >> 1;
       }
-      count = m;
     }
   }
 
@@ -125,10 +123,14 @@ class SumTree {
     return k - leaves_;
   }
 
-  /// out[j] = find(u[j]) for j = 0 .. n-1: the descents of kGroup draws at
-  /// a time, a level at a time, each level's children requested for the
-  /// whole group before the first is read.
+  /// out[j] = find(u[j]) for j = 0 .. n-1. From kBatchFrom leaves on, the
+  /// descents of kGroup draws at a time, a level at a time, each level's
+  /// children requested for the whole group before the first is read.
   void find_many(const double *u, std::size_t n, std::uint64_t *out) const {
+    if (leaves_ < kBatchFrom) {
+      for (std::size_t j = 0; j < n; ++j) out[j] = find(u[j]);
+      return;
+    }
     for (std::size_t g = 0; g < n; g += kGroup) {
       const std::size_t m = std::min(kGroup, n - g);
       std::uint64_t k[kGroup];
@@ -195,6 +197,11 @@ class SumTree {
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
   // Descents of find_many() in flight together.
   static constexpr std::size_t kGroup = 32;
+  // Leaves from which find_many() and set_many() batch (a smaller tree, a
+  // few MB, mostly sits in the cache: batching cost more than it saved at
+  // 1e5 slots, and saved 15-30% per draw or change at 1e6 and 2e6;
+  // bench_samplers, docs/performance.md).
+  static constexpr std::uint64_t kBatchFrom = std::uint64_t(1) << 19;
 
   void resync_squares() {
     double s = 0.0;
@@ -211,7 +218,7 @@ class SumTree {
   std::vector<double> node_;  // 2 * leaves_: node 1 the root
   double squares_ = 0.0;
   std::uint64_t changes_ = 0;
-  std::vector<std::uint64_t> scratch_;  // set_many(): one level's nodes
+  std::vector<std::uint64_t> path_;  // set_many(): the batch's nodes of a level
 };
 
 /// Min segment tree over `capacity` values; empty leaves are +inf. Gives the
