@@ -327,9 +327,12 @@ TEMPLATE_TEST_CASE("two threads train bit-identically to one", "[algorithms]",
   // kMinSplitColumns; with 256-256 networks, whose middle layer is large
   // enough to split): batches of 256 and 100 (uneven parts) are split, 37
   // and 16 are not. The actor steps alternate between the plain update and
-  // the one with every critic's action gradients. Every result, and the
-  // whole state after every step, must be the same bits as with one thread.
-  // (REDQ steps its actor once per 20 critic steps.)
+  // the one with every critic's action gradients. Every result after every
+  // step, and the whole state after every fourth step and the last, must be
+  // the same bits as with one thread (a bit of the state that differed
+  // after one step would carry into every later state; the state blob is
+  // what takes the time under a sanitizer). (REDQ steps its actor once per
+  // 20 critic steps.)
   constexpr uint32_t kMaxBatch = 256;
   const std::vector<int64_t> hidden = {256, 256};
   const int steps = std::is_same_v<TestType, Redq> ? 40 : 8;
@@ -365,7 +368,8 @@ TEMPLATE_TEST_CASE("two threads train bit-identically to one", "[algorithms]",
         one->critic_values(n, batch.obs.data(), batch.action.data(), q1.data());
         two->critic_values(n, batch.obs.data(), batch.action.data(), q2.data());
         REQUIRE(q1 == q2);
-        REQUIRE(save_bytes(*one) == save_bytes(*two));
+        if (t % 4 == 3 || t + 1 == steps)
+          REQUIRE(save_bytes(*one) == save_bytes(*two));
       }
       CHECK(actor_steps >= 2);
       Batch probe(n, kObs, kAct, 9);
