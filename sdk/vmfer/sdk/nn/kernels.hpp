@@ -1,17 +1,17 @@
 // vmfer/sdk/nn/kernels.hpp -- the loops of the neural-network core that are
 // not BLAS products: element-wise passes (bias, ReLU, masks, Adam, Polyak)
 // and the products with a dimension of only a few (the output layer of a
-// critic or an actor), which OpenBLAS's blocked kernels compute at a tenth
-// to a fifth of their rate.
+// critic or an actor, a first layer of a few inputs), which OpenBLAS's
+// blocked kernels compute at a tenth to a half of their rate.
 //
 // Each kernel is written once as plain loops and compiled twice: for the
 // x86-64 baseline (SSE2) and for AVX2, chosen at run time by the CPU. Neither
 // contracts a multiply and an add into an FMA (AVX2 alone does not enable
 // FMA) and no loop reorders a sum, so both give the same bits; the vector
-// width only changes how many lanes run at once. A reduction that a single
-// chain would make slow keeps kLanes partial sums, combined in a fixed tree
-// (dot()), so its result depends on the length of the sum only, never on the
-// machine, the alignment of the data or the thread count.
+// width only changes how many lanes run at once. A dot product, which a
+// single chain would make slow, keeps kLanes partial sums combined in a
+// fixed tree (dots()), so its result depends on the length of the sum only,
+// never on the machine, the alignment of the data or the thread count.
 //
 // Shapes are column-major with explicit leading dimensions, as in blas.hpp.
 #pragma once
@@ -210,6 +210,7 @@ VMFER_NN_KERNEL_BODY void dot_tile(const float *w, int ldw, const float *x,
                                    int ldx, int k, const float *bias,
                                    float *out, int ldo) {
   using detail::Vec8;
+  static_assert(kLanes == 8, "one Vec8 per partial sum, sum_lanes() of 8");
   Vec8 acc[kI][kJ];
   for (int i = 0; i < kI; ++i)
     for (int j = 0; j < kJ; ++j) acc[i][j] = Vec8{};

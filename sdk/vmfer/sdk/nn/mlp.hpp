@@ -312,7 +312,7 @@ class Mlp {
   // and has more than one output, so that those read W_l^T from wt_.
   bool needs_transpose(int l) const {
     const int rows = sizes_[l + 1];
-    return rows > 1 && (rows <= kThinForward || rows <= kThinChain);
+    return rows > 1 && rows <= std::max(kThinForward, kThinChain);
   }
 
   // wt_[l] = W_l^T (d_{l-1} x d_l) of the layers that read it, from the
@@ -468,14 +468,14 @@ class Mlp {
     const int rows = sizes_[l + 1], cols = sizes_[l];
     float *dw = grads_.data() + w_offset_[l];
     const float *a = act_[l].data() + c0;
-    if (rows == 1) {  // dW_l^T is dW_l
-      kernels::thin_weight_grad(1, c1 - c0, n, g, a, cols, dw + c0, cols);
-    } else if (rows <= kThinWeightGrad) {
-      float *dwt = dwt_[l].data();
+    if (rows <= kThinWeightGrad) {
+      // dW_l^T, which for one output is dW_l itself.
+      float *dwt = rows == 1 ? dw : dwt_[l].data();
       kernels::thin_weight_grad(rows, c1 - c0, n, g, a, cols, dwt + c0, cols);
-      for (int c = c0; c < c1; ++c)
-        for (int r = 0; r < rows; ++r)
-          dw[r + std::size_t(c) * rows] = dwt[c + std::size_t(r) * cols];
+      if (rows > 1)
+        for (int c = c0; c < c1; ++c)
+          for (int r = 0; r < rows; ++r)
+            dw[r + std::size_t(c) * rows] = dwt[c + std::size_t(r) * cols];
     } else if (cols <= kThinWeightGrad && c0 == 0 && c1 == cols) {
       // Few inputs (a first layer): dW_l = (A_{l-1} G_l^T)^T with the roles
       // exchanged, which gives dW_l in its own layout. (A dW_l of so few

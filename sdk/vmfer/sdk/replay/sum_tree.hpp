@@ -56,13 +56,8 @@ class SumTree {
   /// Sets leaf i to value v >= 0 (finite). O(log N).
   void set(std::uint64_t i, double v) {
     std::uint64_t k = leaves_ + i;
-    const double old = node_[k];
-    node_[k] = v;
+    set_leaf(k, v);
     for (k >>= 1; k >= 1; k >>= 1) node_[k] = node_[2 * k] + node_[2 * k + 1];
-    // Running sum of squares for the effective sample size; resynchronised
-    // exactly once per `capacity` changes so drift stays bounded.
-    squares_ += v * v - old * old;
-    if (++changes_ >= capacity_) resync_squares();
   }
 
   /// set(slots[j], values[j]) for j = 0 .. n-1 in that order, with the
@@ -82,10 +77,7 @@ class SumTree {
     path_.resize(n);
     for (std::size_t j = 0; j < n; ++j) {
       const std::uint64_t k = leaves_ + slots[j];
-      const double old = node_[k], v = values[j];
-      node_[k] = v;
-      squares_ += v * v - old * old;
-      if (++changes_ >= capacity_) resync_squares();
+      set_leaf(k, values[j]);
       path_[j] = k >> 1;
     }
     for (std::uint64_t width = leaves_ >> 1; width >= 1; width >>= 1) {
@@ -109,17 +101,7 @@ class SumTree {
   /// last leaf with a non-zero value. Precondition: total() > 0.
   std::uint64_t find(double u) const {
     std::uint64_t k = 1;
-    while (k < leaves_) {
-      const double left = node_[2 * k];
-      // Go right only when the right subtree can hold mass: protects
-      // against u >= total() after rounding landing on an empty leaf.
-      if (u < left || node_[2 * k + 1] <= 0.0) {
-        k = 2 * k;
-      } else {
-        u -= left;
-        k = 2 * k + 1;
-      }
-    }
+    while (k < leaves_) descend(k, u);
     return k - leaves_;
   }
 
@@ -141,16 +123,7 @@ class SumTree {
       }
       for (std::uint64_t width = 1; width < leaves_; width <<= 1) {
         for (std::size_t j = 0; j < m; ++j) prefetch(&node_[2 * k[j]]);
-        for (std::size_t j = 0; j < m; ++j) {
-          // As find(): right only when the right subtree holds mass.
-          const double left = node_[2 * k[j]];
-          if (rest[j] < left || node_[2 * k[j] + 1] <= 0.0) {
-            k[j] = 2 * k[j];
-          } else {
-            rest[j] -= left;
-            k[j] = 2 * k[j] + 1;
-          }
-        }
+        for (std::size_t j = 0; j < m; ++j) descend(k[j], rest[j]);
       }
       for (std::size_t j = 0; j < m; ++j) out[g + j] = k[j] - leaves_;
     }
@@ -202,6 +175,30 @@ class SumTree {
   // 1e5 slots, and saved 15-30% per draw or change at 1e6 and 2e6;
   // bench_samplers, docs/performance.md).
   static constexpr std::uint64_t kBatchFrom = std::uint64_t(1) << 19;
+
+  // Leaf k (a node index) <- v, with the running sum of squares for the
+  // effective sample size, resynchronised exactly once per `capacity`
+  // changes so drift stays bounded. The inner sums are the caller's.
+  void set_leaf(std::uint64_t k, double v) {
+    const double old = node_[k];
+    node_[k] = v;
+    squares_ += v * v - old * old;
+    if (++changes_ >= capacity_) resync_squares();
+  }
+
+  // One step of a descent from inner node k with u in its interval: to the
+  // child whose interval holds u, u made relative to it. Right only when
+  // the right subtree can hold mass, which protects against u >= total()
+  // after rounding landing on an empty leaf.
+  void descend(std::uint64_t &k, double &u) const {
+    const double left = node_[2 * k];
+    if (u < left || node_[2 * k + 1] <= 0.0) {
+      k = 2 * k;
+    } else {
+      u -= left;
+      k = 2 * k + 1;
+    }
+  }
 
   void resync_squares() {
     double s = 0.0;
