@@ -20,9 +20,13 @@
 // The last three restrict the run to matching rows; --no-gemm skips the GEMM
 // reference (for a profile of the updates alone, e.g. under perf record).
 //
-// The machine may be shared: every figure is the best of R timed windows of
-// S seconds, and the GEMM rate is re-measured before every configuration
-// (its best over the run is the reference).
+// The machine may be shared. Every rate is the best of R timed windows of S
+// seconds, and "of GEMM" is the best rate over the best GEMM rate of the
+// run. The GEMM rate is also measured for S/4 seconds before the first
+// window and after every window, and "paired" is the median over the R
+// windows of the first thread count's GFLOP/s over the mean of the two GEMM
+// rates measured just before and just after that window: a slow spell of
+// the machine that lasts a window then moves both sides of the ratio.
 //
 // One "update" is update_critic on a batch and, when actor_update_due(), the
 // actor step: what the host does per environment step for td3 and sac, and
@@ -208,12 +212,14 @@ int main(int argc, char **argv) {
   std::printf("openblas_get_corename: %s (OPENBLAS_CORETYPE=%s)\n",
               sdk::nn::blas_corename(), coretype ? coretype : "(unset)");
   std::printf("BLAS threads: %d\n", openblas_get_num_threads());
-  double gemm = 0;
+  double gemm = 0;         // the best GEMM rate of the run
+  double gemm_before = 0;  // the last one measured
   struct Row {
     const char *alg, *task;
     bool vmf;
     std::vector<double> ups;  // per thread count
     double gflop;
+    double paired;  // median over windows of GFLOP/s / adjacent GEMM rate
   };
   std::vector<Row> rows;
 
@@ -243,9 +249,14 @@ int main(int argc, char **argv) {
             (!only_task.empty() && only_task != c.task) ||
             (!only_actor.empty() && only_actor != actor_name))
           continue;
-        std::vector<double> best(threads.size(), 0.0);
+        const double gflop = update_flops(a, vmf, c, n) / 1e9;
+        std::vector<double> best(threads.size(), 0.0), paired;
         for (int r = 0; r < repeat; ++r) {
-          if (measure_gemm) gemm = std::max(gemm, gemm_rate(budget / 2));
+          if (measure_gemm && gemm_before == 0) {
+            gemm_before = gemm_rate(budget / 4);
+            gemm = std::max(gemm, gemm_before);
+          }
+          double first = 0;  // this window's rate at threads[0]
           for (std::size_t t = 0; t < threads.size(); ++t) {
             setup.num_threads = uint32_t(threads[t]);
             long count = 0;
@@ -263,10 +274,19 @@ int main(int argc, char **argv) {
               ups = run(alg, batch, vmf, a.K, budget, count, chunk);
             }
             best[t] = std::max(best[t], ups);
+            if (t == 0) first = ups;
+          }
+          if (measure_gemm) {
+            const double gemm_after = gemm_rate(budget / 4);
+            gemm = std::max(gemm, gemm_after);
+            paired.push_back(first * gflop /
+                             (0.5 * (gemm_before + gemm_after)));
+            gemm_before = gemm_after;
           }
         }
-        rows.push_back(
-            {a.name, c.task, vmf, best, update_flops(a, vmf, c, n) / 1e9});
+        std::sort(paired.begin(), paired.end());
+        rows.push_back({a.name, c.task, vmf, best, gflop,
+                        paired.empty() ? 0.0 : paired[paired.size() / 2]});
       }
   }
   if (measure_gemm)
@@ -275,8 +295,8 @@ int main(int argc, char **argv) {
     std::printf("sgemm 256x256x256: not measured (--no-gemm)\n\n");
   // The first thread count's rate, its share of the GEMM rate, then each
   // further count's rate and its ratio to the first.
-  std::printf("%-4s %-12s %-5s %12s %10s %10s %10s", "alg", "task", "actor",
-              "GFLOP/upd", "updates/s", "GFLOP/s", "of GEMM");
+  std::printf("%-4s %-12s %-5s %12s %10s %10s %10s %8s", "alg", "task", "actor",
+              "GFLOP/upd", "updates/s", "GFLOP/s", "of GEMM", "paired");
   for (std::size_t t = 1; t < threads.size(); ++t)
     std::printf("  %9s %7s", ("upd/s@" + std::to_string(threads[t])).c_str(),
                 "ratio");
@@ -285,9 +305,11 @@ int main(int argc, char **argv) {
     std::printf(", %d", threads[t]);
   std::printf(")\n");
   for (const Row &r : rows) {
-    std::printf("%-4s %-12s %-5s %12.3f %10.1f %10.1f %9.0f%%", r.alg, r.task,
-                r.vmf ? "vmf" : "plain", r.gflop, r.ups[0], r.ups[0] * r.gflop,
-                measure_gemm ? 100.0 * r.ups[0] * r.gflop / gemm : 0.0);
+    std::printf("%-4s %-12s %-5s %12.3f %10.1f %10.1f %9.0f%% %7.0f%%", r.alg,
+                r.task, r.vmf ? "vmf" : "plain", r.gflop, r.ups[0],
+                r.ups[0] * r.gflop,
+                measure_gemm ? 100.0 * r.ups[0] * r.gflop / gemm : 0.0,
+                100.0 * r.paired);
     for (std::size_t t = 1; t < r.ups.size(); ++t)
       std::printf("  %9.1f %6.2fx", r.ups[t], r.ups[t] / r.ups[0]);
     std::printf("\n");
