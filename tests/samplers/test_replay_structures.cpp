@@ -489,13 +489,16 @@ TEST_CASE("RankCdf draws ranks with P(r) = r^-alpha / C(N)",
   CHECK(tv / 2 < 0.01);
 }
 
-TEST_CASE("SumTree::find_many and set_many equal find and set in turn",
-          "[samplers][replay]") {
+TEST_CASE(
+    "SumTree::find_many and set_many, MinTree::set_many equal find and set "
+    "in turn",
+    "[samplers][replay]") {
   Rng rng(41);
   // The last two batch their descents (2^19 leaves and more).
   for (std::uint64_t capacity : {1u, 2u, 7u, 1000u, 70000u, 524288u, 600001u}) {
     INFO("capacity " << capacity);
     SumTree one(capacity), many(capacity);
+    MinTree min_one(capacity), min_many(capacity);
     std::vector<std::uint64_t> slots;
     std::vector<double> values;
     for (int round = 0; round < 20; ++round) {
@@ -508,10 +511,18 @@ TEST_CASE("SumTree::find_many and set_many equal find and set in turn",
         slots[j] = rng.below(capacity);
         values[j] = rng.below(8) == 0 ? 0.0 : rng.uniform() * 3.0;
       }
-      for (std::size_t j = 0; j < n; ++j) one.set(slots[j], values[j]);
+      for (std::size_t j = 0; j < n; ++j) {
+        one.set(slots[j], values[j]);
+        min_one.set(slots[j], values[j] + 1.0);
+      }
       many.set_many(slots.data(), values.data(), n);
-      for (std::uint64_t i = 0; i < capacity; ++i)
+      for (double &v : values) v += 1.0;
+      min_many.set_many(slots.data(), values.data(), n);
+      for (std::uint64_t i = 0; i < capacity; ++i) {
         REQUIRE(many.get(i) == one.get(i));
+        REQUIRE(min_many.get(i) == min_one.get(i));
+      }
+      REQUIRE(min_many.min() == min_one.min());
       REQUIRE(many.total() == one.total());
       REQUIRE(many.sum_squares() == one.sum_squares());
       if (!(one.total() > 0.0)) continue;

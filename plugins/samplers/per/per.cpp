@@ -118,7 +118,9 @@ class Per final : public Sampler {
         min_(setup_.capacity),
         beta_(beta0_),
         rng_(setup_.seed),
-        fresh_(setup_.max_batch_size) {
+        fresh_(setup_.max_batch_size),
+        slots_(setup_.max_batch_size),
+        draws_(std::max<uint32_t>(1, setup_.max_batch_size)) {
     require_source("per", ctx.setup, VMFER_FEEDBACK_TD_ERROR, kTdAdvice);
     setup_.sources = nullptr;  // valid only during create
     setup_.source_count = 0;
@@ -143,11 +145,18 @@ class Per final : public Sampler {
     beta_ = annealed_beta(beta0_, anneal_, progress);
     const double total = sum_.total();
     const double p_min = min_.min();
+    // The draws first, then their descents together (find_many), at most a
+    // batch's worth at a time.
+    for (uint32_t done = 0; done < n;) {
+      const uint32_t m = std::min<uint32_t>(n - done, uint32_t(draws_.size()));
+      for (uint32_t i = 0; i < m; ++i) draws_[i] = rng_.uniform() * total;
+      sum_.find_many(draws_.data(), m, slot + done);
+      done += m;
+    }
     for (uint32_t i = 0; i < n; ++i) {
-      const uint64_t s = sum_.find(rng_.uniform() * total);
-      slot[i] = s;
       // w_i = (N P(i))^-beta / max_j (N P(j))^-beta = (p_min / p_i)^beta.
-      weight[i] = static_cast<float>(std::pow(p_min / sum_.get(s), beta_));
+      weight[i] =
+          static_cast<float>(std::pow(p_min / sum_.get(slot[i]), beta_));
       if (!(weight[i] > 0.0f)) weight[i] = std::numeric_limits<float>::min();
     }
   }
@@ -164,11 +173,17 @@ class Per final : public Sampler {
         throw NotFinite("per: update: priority (|td_error[" +
                         std::to_string(i) + "]| + eps)^alpha overflows");
     }
+    // The slots still holding the transition the feedback is about, in
+    // order, then both trees at once (set_many: as set() in turn).
+    uint32_t m = 0;
     for (uint32_t i = 0; i < fb.size; ++i) {
       if (!book_.current(fb.slot[i], fb.generation[i])) continue;
-      set(fb.slot[i], fresh_[i]);
+      slots_[m] = fb.slot[i];
+      fresh_[m++] = fresh_[i];
       max_priority_ = std::max(max_priority_, fresh_[i]);
     }
+    sum_.set_many(slots_.data(), fresh_.data(), m);
+    min_.set_many(slots_.data(), fresh_.data(), m);
     if (book_.count() == 0) return;
     const double n = static_cast<double>(book_.count());
     const double total = sum_.total();
@@ -232,7 +247,9 @@ class Per final : public Sampler {
   double max_priority_ = 1.0;
   double beta_;  // beta of the last sample(), reported as a metric
   Rng rng_;
-  std::vector<double> fresh_;  // max_batch_size: p of each feedback sample
+  std::vector<double> fresh_;    // max_batch_size: p of each feedback sample
+  std::vector<uint64_t> slots_;  // max_batch_size: update()'s current slots
+  std::vector<double> draws_;    // max_batch_size: sample()'s uniform draws
 };
 
 // ---------------------------------------------------------------------------

@@ -22,6 +22,7 @@
 // descents and path updates a level at a time, asking for the next level's
 // nodes of the whole group before reading the first of them, so that the
 // misses overlap; their results are those of find() and set() one by one.
+// MinTree::set_many() does the same for the min tree.
 #pragma once
 
 #include <algorithm>
@@ -43,6 +44,42 @@ inline std::uint64_t next_power_of_two(std::uint64_t n) {
   return p;
 }
 
+namespace detail {
+// Leaves from which the trees' batched calls work a level at a time (a
+// smaller tree, a few MB, mostly sits in the cache: batching cost more than
+// it saved at 1e5 slots, and saved 15-30% per draw or change at 1e6 and 2e6;
+// bench_samplers, docs/performance.md).
+constexpr std::uint64_t kBatchFrom = std::uint64_t(1) << 19;
+
+// The batched set of SumTree and MinTree (from kBatchFrom leaves): the
+// leaves slots[j] <- values[j] in order, through set_leaf(node index,
+// value), then the inner nodes on their paths to the root, node[k] =
+// combine(node[2k], node[2k + 1]), a level at a time: each level's children
+// are requested for the whole batch before the first is read. A node on two
+// paths is recomputed twice, to the same value, so the tree ends as after
+// the paths one by one. path grows to n once.
+template <class SetLeaf, class Combine>
+void set_paths(std::vector<double> &node, std::uint64_t leaves,
+               std::vector<std::uint64_t> &path, const std::uint64_t *slots,
+               const double *values, std::size_t n, SetLeaf &&set_leaf,
+               Combine combine) {
+  for (std::size_t j = 0; j < n; ++j) prefetch(&node[leaves + slots[j]]);
+  path.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    set_leaf(leaves + slots[j], values[j]);
+    path[j] = (leaves + slots[j]) >> 1;
+  }
+  for (std::uint64_t width = leaves >> 1; width >= 1; width >>= 1) {
+    for (std::size_t j = 0; j < n; ++j) prefetch(&node[2 * path[j]]);
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::uint64_t k = path[j];
+      node[k] = combine(node[2 * k], node[2 * k + 1]);
+      path[j] = k >> 1;
+    }
+  }
+}
+}  // namespace detail
+
 /// Sum segment tree over `capacity` non-negative values (doubles).
 class SumTree {
  public:
@@ -62,32 +99,19 @@ class SumTree {
 
   /// set(slots[j], values[j]) for j = 0 .. n-1 in that order, with the
   /// same result: every sum is recomputed from its children, so the tree
-  /// ends the same whatever the order of the paths. From kBatchFrom leaves
-  /// on, the leaves are set first and then the inner sums a level at a
-  /// time, each level's children requested for the whole batch before the
-  /// first is read (a node on two paths is recomputed twice, to the same
-  /// value). path_ holds the batch's nodes of a level; it grows to n once.
+  /// ends the same whatever the order of the paths. From 2^19 leaves on,
+  /// the leaves are set first and then the inner sums a level at a time
+  /// (detail::set_paths).
   void set_many(const std::uint64_t *slots, const double *values,
                 std::size_t n) {
-    if (leaves_ < kBatchFrom) {
+    if (leaves_ < detail::kBatchFrom) {
       for (std::size_t j = 0; j < n; ++j) set(slots[j], values[j]);
       return;
     }
-    for (std::size_t j = 0; j < n; ++j) prefetch(&node_[leaves_ + slots[j]]);
-    path_.resize(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      const std::uint64_t k = leaves_ + slots[j];
-      set_leaf(k, values[j]);
-      path_[j] = k >> 1;
-    }
-    for (std::uint64_t width = leaves_ >> 1; width >= 1; width >>= 1) {
-      for (std::size_t j = 0; j < n; ++j) prefetch(&node_[2 * path_[j]]);
-      for (std::size_t j = 0; j < n; ++j) {
-        const std::uint64_t k = path_[j];
-        node_[k] = node_[2 * k] + node_[2 * k + 1];
-        path_[j] = k >> 1;
-      }
-    }
+    detail::set_paths(
+        node_, leaves_, path_, slots, values, n,
+        [this](std::uint64_t k, double v) { set_leaf(k, v); },
+        [](double a, double b) { return a + b; });
   }
 
   double get(std::uint64_t i) const { return node_[leaves_ + i]; }
@@ -105,11 +129,11 @@ class SumTree {
     return k - leaves_;
   }
 
-  /// out[j] = find(u[j]) for j = 0 .. n-1. From kBatchFrom leaves on, the
+  /// out[j] = find(u[j]) for j = 0 .. n-1. From 2^19 leaves on, the
   /// descents of kGroup draws at a time, a level at a time, each level's
   /// children requested for the whole group before the first is read.
   void find_many(const double *u, std::size_t n, std::uint64_t *out) const {
-    if (leaves_ < kBatchFrom) {
+    if (leaves_ < detail::kBatchFrom) {
       for (std::size_t j = 0; j < n; ++j) out[j] = find(u[j]);
       return;
     }
@@ -170,11 +194,6 @@ class SumTree {
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
   // Descents of find_many() in flight together.
   static constexpr std::size_t kGroup = 32;
-  // Leaves from which find_many() and set_many() batch (a smaller tree, a
-  // few MB, mostly sits in the cache: batching cost more than it saved at
-  // 1e5 slots, and saved 15-30% per draw or change at 1e6 and 2e6;
-  // bench_samplers, docs/performance.md).
-  static constexpr std::uint64_t kBatchFrom = std::uint64_t(1) << 19;
 
   // Leaf k (a node index) <- v, with the running sum of squares for the
   // effective sample size, resynchronised exactly once per `capacity`
@@ -233,10 +252,20 @@ class MinTree {
   void set(std::uint64_t i, double v) {
     std::uint64_t k = leaves_ + i;
     node_[k] = v;
-    for (k >>= 1; k >= 1; k >>= 1) {
-      const double a = node_[2 * k], b = node_[2 * k + 1];
-      node_[k] = a < b ? a : b;
+    for (k >>= 1; k >= 1; k >>= 1)
+      node_[k] = smaller(node_[2 * k], node_[2 * k + 1]);
+  }
+  /// set(slots[j], values[j]) for j = 0 .. n-1 in that order, batched as
+  /// SumTree::set_many; the same result.
+  void set_many(const std::uint64_t *slots, const double *values,
+                std::size_t n) {
+    if (leaves_ < detail::kBatchFrom) {
+      for (std::size_t j = 0; j < n; ++j) set(slots[j], values[j]);
+      return;
     }
+    detail::set_paths(
+        node_, leaves_, path_, slots, values, n,
+        [this](std::uint64_t k, double v) { node_[k] = v; }, smaller);
   }
   double get(std::uint64_t i) const { return node_[leaves_ + i]; }
   /// min_i p_i over set leaves; +inf when none is set.
@@ -248,10 +277,8 @@ class MinTree {
     std::fill(node_.begin(), node_.end(), kEmpty);
     for (std::uint64_t i = 0; i < capacity_; ++i)
       node_[leaves_ + i] = values[i];
-    for (std::uint64_t k = leaves_ - 1; k >= 1; --k) {
-      const double a = node_[2 * k], b = node_[2 * k + 1];
-      node_[k] = a < b ? a : b;
-    }
+    for (std::uint64_t k = leaves_ - 1; k >= 1; --k)
+      node_[k] = smaller(node_[2 * k], node_[2 * k + 1]);
   }
 
   /// Writes the leaves (the inner minima follow from them).
@@ -271,9 +298,12 @@ class MinTree {
   }
 
  private:
+  static double smaller(double a, double b) { return a < b ? a : b; }
+
   std::uint64_t capacity_;
   std::uint64_t leaves_;
   std::vector<double> node_;
+  std::vector<std::uint64_t> path_;  // set_many(): the batch's nodes of a level
 };
 
 }  // namespace vmfer::sdk::replay
