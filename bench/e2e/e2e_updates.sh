@@ -14,8 +14,8 @@
 # steps per second of process CPU time (train.csv's cpu_time_s) after
 # warm-up, which other jobs on a shared machine disturb less than wall time
 # (run.threads = 1: the learner uses one thread). The samplers take
-# turns for ROUNDS rounds; each run is compared with the "same" run of its
-# round (the TD3 baseline: the actor reuses the uniform critic batch) and the
+# turns for ROUNDS rounds, each round starting one sampler further on; each
+# run is compared with the "same" run of its round (the TD3 baseline: the actor reuses the uniform critic batch) and the
 # median of those ratios is printed, with each sampler's median rate.
 set -euo pipefail
 build="${1:-build}"
@@ -37,8 +37,13 @@ rate() {  # steps per CPU-second over the train.csv rows after warm-up
 # VMFER_E2E_SAMPLERS (space-separated, "same" first) narrows the list.
 read -r -a samplers <<<"${VMFER_E2E_SAMPLERS:-same uniform vmf-uncertainty vmf-rank}"
 declare -A rates
+count=${#samplers[@]}
 for ((round = 1; round <= rounds; round++)); do
-  for sampler in "${samplers[@]}"; do
+  # Round r starts at the r-th sampler, so that over the rounds every
+  # sampler runs in every position of a round (a run's place in its round
+  # would otherwise bias its ratio).
+  for ((i = 0; i < count; i++)); do
+    sampler="${samplers[$(((round - 1 + i) % count))]}"
     out="$tmp/$sampler-$round"
     "$exe" train --set env.plugin=bench-env --set algorithm.plugin="$alg" \
       --set actor_sampler.plugin="$sampler" \
