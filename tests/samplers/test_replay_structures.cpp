@@ -489,6 +489,47 @@ TEST_CASE("RankCdf draws ranks with P(r) = r^-alpha / C(N)",
   CHECK(tv / 2 < 0.01);
 }
 
+TEST_CASE("RankCdf::draw gives the smallest rank with C(r) > u C(n)",
+          "[samplers][structures]") {
+  // Against std::upper_bound on the same table (the same sums in the same
+  // order), whatever the exponent: the draw's start comes from an
+  // approximation of C, which must never change the result.
+  Rng rng(17);
+  const uint64_t capacity = 20000;
+  for (double alpha : {0.0, 0.3, 0.7, 1.0 - 1e-12, 1.0, 1.3, 3.0, 10.0}) {
+    INFO("alpha " << alpha);
+    RankCdf cdf(capacity, alpha);
+    std::vector<double> table(capacity);
+    double c = 0.0;
+    for (uint64_t r = 1; r <= capacity; ++r)
+      table[r - 1] = c += std::pow(static_cast<double>(r), -alpha);
+    auto expected = [&](double u, uint64_t n) {
+      const double target = u * table[n - 1];
+      const auto it =
+          std::upper_bound(table.begin(), table.begin() + n, target);
+      return std::min<uint64_t>(uint64_t(it - table.begin()), n - 1) + 1;
+    };
+    for (uint64_t n : {uint64_t(1), uint64_t(2), uint64_t(3), uint64_t(10),
+                       uint64_t(977), capacity}) {
+      INFO("n " << n);
+      std::vector<double> us = {0.0, 1e-300, std::nextafter(1.0, 0.0)};
+      for (int i = 0; i < 2000; ++i) us.push_back(rng.uniform());
+      // At and next to the edges of the ranks' intervals.
+      for (uint64_t r = 1; r <= n; r += 1 + r / 8) {
+        const double edge = table[r - 1] / table[n - 1];
+        us.push_back(edge);
+        us.push_back(std::nextafter(edge, 0.0));
+        if (edge < 1.0) us.push_back(std::nextafter(edge, 1.0));
+      }
+      for (double u : us) {
+        if (!(u < 1.0)) continue;
+        INFO("u " << u);
+        REQUIRE(cdf.draw(u, n) == expected(u, n));
+      }
+    }
+  }
+}
+
 TEST_CASE(
     "SumTree::find_many and set_many, MinTree::set_many equal find and set "
     "in turn",

@@ -20,8 +20,12 @@
 //     unrelated to a transition's age among equals.
 //  2. RankCdf tabulates C(r) = sum_{j<=r} j^-alpha once for r up to the
 //     capacity. A rank is drawn by inverse CDF: u ~ U[0, C(N)), r = the
-//     smallest rank with C(r) > u (binary search, O(log N)). This is exact
-//     for every N <= capacity, with no segment approximation.
+//     smallest rank with C(r) > u. This is exact for every N <= capacity,
+//     with no segment approximation. The search starts at the rank a
+//     closed-form approximation of C gives, and gallops from there, so
+//     that a draw reads the table at one or two places instead of the
+//     twenty of a binary search at 1e6 ranks (cache misses when the table
+//     is cold).
 //
 // Sampling a slot is therefore: r ~ RankCdf, slot = RankTree::select(r).
 // Memory: 17 bytes per slot plus 16 to 32 bytes per stored entry (leaves
@@ -585,6 +589,17 @@ class RankTree {
 
 /// C(r) = sum_{j=1..r} j^-alpha for r = 1 .. capacity, and exact draws of a
 /// rank from P(r) = r^-alpha / C(N) for any N <= capacity.
+///
+/// The draw's search starts from the midpoint rule for the sum,
+///
+///   C(r) ~ c + ((r + 1/2)^(1 - alpha)) / (1 - alpha)    (alpha != 1)
+///   C(r) ~ c + ln(r + 1/2)                               (alpha = 1)
+///
+/// with the constant c fitted at r = capacity; inverted, it gives a rank
+/// within about one of the answer (the error of the rule falls as
+/// r^(-alpha-1)). From there the search gallops (steps of 1, 2, 4, ...)
+/// until it brackets the answer, then bisects the bracket, so the result is
+/// the exact one whatever the quality of the start.
 class RankCdf {
  public:
   RankCdf(std::uint64_t capacity, double alpha)
@@ -597,6 +612,11 @@ class RankCdf {
       cdf_[r - 1] = c;
       sq_[r - 1] = s;
     }
+    one_minus_alpha_ = 1.0 - alpha;
+    log_form_ = std::fabs(one_minus_alpha_) < 1e-9;
+    if (capacity > 0)
+      offset_ = cdf_[capacity - 1] -
+                midpoint_sum(static_cast<double>(capacity) + 0.5);
   }
 
   double alpha() const { return alpha_; }
@@ -607,19 +627,11 @@ class RankCdf {
     return std::pow(static_cast<double>(r), -alpha_) / total(n);
   }
 
-  /// The rank (1 .. n) for u in [0, 1): smallest r with C(r) > u * C(n).
+  /// The rank (1 .. n) for u in [0, 1): smallest r with C(r) > u * C(n)
+  /// (n when rounding leaves none).
   std::uint64_t draw(double u, std::uint64_t n) const {
     const double target = u * total(n);
-    std::uint64_t lo = 0, hi = n - 1;  // answer index in [lo, hi]
-    while (lo < hi) {
-      const std::uint64_t mid = lo + (hi - lo) / 2;
-      if (cdf_[mid] > target) {
-        hi = mid;
-      } else {
-        lo = mid + 1;
-      }
-    }
-    return lo + 1;
+    return first_above(target, start(target, n), n) + 1;
   }
 
   /// Effective sample size divided by n: (sum P)^2 / (n sum P^2) =
@@ -631,9 +643,81 @@ class RankCdf {
   }
 
  private:
+  // The midpoint rule's sum without its constant, at x = r + 1/2.
+  double midpoint_sum(double x) const {
+    return log_form_ ? std::log(x)
+                     : std::pow(x, one_minus_alpha_) / one_minus_alpha_;
+  }
+
+  // The index (rank - 1, in 0 .. n-1) where the midpoint rule puts the
+  // smallest rank with C(r) > target.
+  std::uint64_t start(double target, std::uint64_t n) const {
+    const double v = target - offset_;
+    const double x = (log_form_ ? std::exp(v)
+                                : std::pow(v * one_minus_alpha_,
+                                           1.0 / one_minus_alpha_)) -
+                     0.5;      // the continuous rank with C(x) = target
+    if (!(x > 1.0)) return 0;  // also NaN, from a base below zero
+    if (!(x < static_cast<double>(n))) return n - 1;
+    return static_cast<std::uint64_t>(std::ceil(x)) - 1;
+  }
+
+  // The smallest index i < n with cdf_[i] > target, or n - 1 when there is
+  // none, searched from index i: galloping away from it (cdf_ does not
+  // decrease, so the test cdf_[j] > target is false up to the answer and
+  // true from it) until [lo, hi] brackets the answer, then bisecting.
+  std::uint64_t first_above(double target, std::uint64_t i,
+                            std::uint64_t n) const {
+    std::uint64_t lo, hi;
+    if (cdf_[i] > target) {  // the answer is at i or below
+      hi = i;
+      for (std::uint64_t step = 1;; step *= 2) {
+        if (step > hi) {
+          lo = 0;
+          break;
+        }
+        if (!(cdf_[hi - step] > target)) {
+          lo = hi - step + 1;
+          break;
+        }
+        hi -= step;
+      }
+    } else {  // above i
+      lo = i + 1;
+      hi = n - 1;
+      for (std::uint64_t step = 1; lo < n - 1; step *= 2) {
+        const std::uint64_t probe = std::min(lo + step - 1, n - 1);
+        if (cdf_[probe] > target) {
+          hi = probe;
+          break;
+        }
+        if (probe == n - 1) {
+          lo = n - 1;  // none above: n - 1
+          break;
+        }
+        lo = probe + 1;
+      }
+      lo = std::min(lo, n - 1);
+    }
+    while (lo < hi) {
+      const std::uint64_t mid = lo + (hi - lo) / 2;
+      if (cdf_[mid] > target) {
+        hi = mid;
+      } else {
+        lo = mid + 1;
+      }
+    }
+    return lo;
+  }
+
   double alpha_;
   std::vector<double> cdf_;  // capacity: cdf_[r-1] = C(r)
   std::vector<double> sq_;   // capacity: sq_[r-1] = S(r)
+  // The midpoint rule of the draw's start: 1 - alpha, whether alpha is 1
+  // (the log form), and the constant c fitted at r = capacity.
+  double one_minus_alpha_ = 0.0;
+  bool log_form_ = false;
+  double offset_ = 0.0;
 };
 
 /// Returns the sampler context ctx after checking, before anything is
