@@ -51,18 +51,35 @@ namespace detail {
 // bench_samplers, docs/performance.md).
 constexpr std::uint64_t kBatchFrom = std::uint64_t(1) << 19;
 
-// The batched set of SumTree and MinTree (from kBatchFrom leaves): the
-// leaves slots[j] <- values[j] in order, through set_leaf(node index,
-// value), then the inner nodes on their paths to the root, node[k] =
-// combine(node[2k], node[2k + 1]), a level at a time: each level's children
-// are requested for the whole batch before the first is read. A node on two
-// paths is recomputed twice, to the same value, so the tree ends as after
-// the paths one by one. path grows to n once.
+// node[k] = combine(node[2k], node[2k + 1]) for the inner nodes on the path
+// from node k (a leaf) to the root.
+template <class Combine>
+void recompute_path(std::vector<double> &node, std::uint64_t k,
+                    Combine combine) {
+  for (k >>= 1; k >= 1; k >>= 1)
+    node[k] = combine(node[2 * k], node[2 * k + 1]);
+}
+
+// The set_many of SumTree and MinTree: the leaves slots[j] <- values[j] in
+// order, through set_leaf(node index, value), and the inner nodes on their
+// paths, with the same result as one leaf and its path after the other.
+// Below kBatchFrom leaves it is that loop. From there the leaves are set
+// first and the paths then recomputed a level at a time, each level's
+// children requested for the whole batch before the first is read (a node
+// on two paths is recomputed twice, to the same value). path grows to n
+// once.
 template <class SetLeaf, class Combine>
 void set_paths(std::vector<double> &node, std::uint64_t leaves,
                std::vector<std::uint64_t> &path, const std::uint64_t *slots,
                const double *values, std::size_t n, SetLeaf &&set_leaf,
                Combine combine) {
+  if (leaves < kBatchFrom) {
+    for (std::size_t j = 0; j < n; ++j) {
+      set_leaf(leaves + slots[j], values[j]);
+      recompute_path(node, leaves + slots[j], combine);
+    }
+    return;
+  }
   for (std::size_t j = 0; j < n; ++j) prefetch(&node[leaves + slots[j]]);
   path.resize(n);
   for (std::size_t j = 0; j < n; ++j) {
@@ -92,9 +109,8 @@ class SumTree {
 
   /// Sets leaf i to value v >= 0 (finite). O(log N).
   void set(std::uint64_t i, double v) {
-    std::uint64_t k = leaves_ + i;
-    set_leaf(k, v);
-    for (k >>= 1; k >= 1; k >>= 1) node_[k] = node_[2 * k] + node_[2 * k + 1];
+    set_leaf(leaves_ + i, v);
+    detail::recompute_path(node_, leaves_ + i, plus);
   }
 
   /// set(slots[j], values[j]) for j = 0 .. n-1 in that order, with the
@@ -104,14 +120,9 @@ class SumTree {
   /// (detail::set_paths).
   void set_many(const std::uint64_t *slots, const double *values,
                 std::size_t n) {
-    if (leaves_ < detail::kBatchFrom) {
-      for (std::size_t j = 0; j < n; ++j) set(slots[j], values[j]);
-      return;
-    }
     detail::set_paths(
         node_, leaves_, path_, slots, values, n,
-        [this](std::uint64_t k, double v) { set_leaf(k, v); },
-        [](double a, double b) { return a + b; });
+        [this](std::uint64_t k, double v) { set_leaf(k, v); }, plus);
   }
 
   double get(std::uint64_t i) const { return node_[leaves_ + i]; }
@@ -192,6 +203,7 @@ class SumTree {
 
  private:
   static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  static double plus(double a, double b) { return a + b; }
   // Descents of find_many() in flight together.
   static constexpr std::size_t kGroup = 32;
 
@@ -250,19 +262,13 @@ class MinTree {
   static constexpr double kEmpty = std::numeric_limits<double>::infinity();
 
   void set(std::uint64_t i, double v) {
-    std::uint64_t k = leaves_ + i;
-    node_[k] = v;
-    for (k >>= 1; k >= 1; k >>= 1)
-      node_[k] = smaller(node_[2 * k], node_[2 * k + 1]);
+    node_[leaves_ + i] = v;
+    detail::recompute_path(node_, leaves_ + i, smaller);
   }
   /// set(slots[j], values[j]) for j = 0 .. n-1 in that order, batched as
   /// SumTree::set_many; the same result.
   void set_many(const std::uint64_t *slots, const double *values,
                 std::size_t n) {
-    if (leaves_ < detail::kBatchFrom) {
-      for (std::size_t j = 0; j < n; ++j) set(slots[j], values[j]);
-      return;
-    }
     detail::set_paths(
         node_, leaves_, path_, slots, values, n,
         [this](std::uint64_t k, double v) { node_[k] = v; }, smaller);
