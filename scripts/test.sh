@@ -8,10 +8,11 @@
 #      the kill -9 test of the checkpoint files (a file-system property), and
 #      the two checks that a sanitizer runtime disables (allocation counting,
 #      memory growth of repeated create and destroy);
-#   2. an AddressSanitizer + UndefinedBehaviorSanitizer build at -O1 (the
-#      usual level for sanitizers: a third of -O3's compile time, and the
-#      heavy numerics run in OpenBLAS and MuJoCo, which are not instrumented)
-#      and every other test;
+#   2. an AddressSanitizer + UndefinedBehaviorSanitizer build at -Og and
+#      every other test. With both sanitizers GCC compiles -Og in about half
+#      the time of -O1 (189 against 355 s for this build on 2 cores), and the
+#      tests take about 8% longer (269 against 250 s of test time): the heavy
+#      numerics run in OpenBLAS and MuJoCo, which are not instrumented;
 #   3. a libFuzzer build (clang) of the fuzz targets, each fuzzed for a few
 #      seconds from its seed corpus (tests/fuzz).
 # VMFER_SKIP_SANITIZE=1 skips the second pass and runs every test in the
@@ -33,7 +34,7 @@ fi
 
 if [ "${VMFER_SKIP_SANITIZE:-0}" != "1" ]; then
   "$root/scripts/build.sh" "$root/build-sanitize" -DVMFER_SANITIZE=ON -DVMFER_BUILD_BENCH=OFF \
-    -DCMAKE_CXX_FLAGS_RELEASE="-O1 -DNDEBUG" -DCMAKE_C_FLAGS_RELEASE="-O1 -DNDEBUG"
+    -DCMAKE_CXX_FLAGS_RELEASE="-Og -DNDEBUG" -DCMAKE_C_FLAGS_RELEASE="-Og -DNDEBUG"
   # A distinct exit code, so a sanitizer report is never mistaken for an
   # expected failure exit (1 or 2) of the program under test.
   export ASAN_OPTIONS="detect_leaks=1:exitcode=86:strict_string_checks=1"
