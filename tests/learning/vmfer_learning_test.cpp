@@ -16,13 +16,15 @@ using namespace vmfer::test;
 namespace {
 
 /// Runs the built-in default (TD3 on the pendulum, 10k steps, an evaluation
-/// of 10 episodes every 1000 steps) with the given actor sampler and returns
-/// the evaluation returns.
-std::vector<double> returns(const std::string &actor_sampler) {
+/// of 10 episodes every 1000 steps) with the given actor sampler and the
+/// given extra overrides, and returns the evaluation returns.
+std::vector<double> returns(const std::string &actor_sampler,
+                            const std::string &overrides = "") {
   TempDir tmp;
   const std::string cmd = "env -u VMFER_PLUGIN_PATH " + sh(VMFER_EXE) +
                           " train --set actor_sampler.plugin=" + actor_sampler +
-                          " --set run.progress=off --out " + sh(tmp / "run");
+                          overrides + " --set run.progress=off --out " +
+                          sh(tmp / "run");
   const Result r = run(cmd);
   INFO(r.err);
   REQUIRE(r.code == 0);
@@ -52,6 +54,8 @@ TEST_CASE("the built-in default, TD3 + vmf-uncertainty, learns the pendulum",
   check_learned(returns("vmf-uncertainty"));
 }
 
+// At 128-128 networks, a third of the default's cost: of seeds 0-11 every
+// run passes, its best evaluation between -177 and -130.
 TEST_CASE("TD3 + vmf-rank learns the pendulum", "[learning][vmf]") {
-  check_learned(returns("vmf-rank"));
+  check_learned(returns("vmf-rank", " --set \"algorithm.hidden=[128,128]\""));
 }
