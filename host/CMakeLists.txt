@@ -5,15 +5,30 @@ file(READ "${VMFER_DEFAULT_CONFIG_FILE}" VMFER_DEFAULT_CONFIG_TEXT)
 configure_file(default_config.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp" @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${VMFER_DEFAULT_CONFIG_FILE}")
 
-add_library(vmfer_host STATIC
+# Two layers. vmfer_host_config reads what comes from outside (the TOML
+# configuration and its --set overrides, plugin libraries and their
+# descriptors and schemas, checkpoint files); the fuzz targets link it alone.
+# vmfer_host adds everything that runs: training, check, report, sweep and
+# render.
+add_library(vmfer_host_config STATIC
   loader.cpp
   params.cpp
   config.cpp
   instances.cpp
-  replay.cpp
   seeds.cpp
   guard.cpp
   checkpoint.cpp
+  "${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp")
+target_include_directories(vmfer_host_config PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+find_package(ZLIB REQUIRED)  # crc32 of checkpoints
+target_link_libraries(vmfer_host_config PUBLIC vmfer::abi tomlplusplus::tomlplusplus
+                      ZLIB::ZLIB ${CMAKE_DL_LIBS} Threads::Threads)
+target_compile_definitions(vmfer_host_config PUBLIC
+  VMFER_PLUGIN_SUBDIR="${VMFER_PLUGIN_SUBDIR}"
+  VMFER_VERSION="${PROJECT_VERSION}")
+
+add_library(vmfer_host STATIC
+  replay.cpp
   run_files.cpp
   run.cpp
   collect.cpp
@@ -30,19 +45,11 @@ add_library(vmfer_host STATIC
   sweep_file.cpp
   sweep_exec.cpp
   render.cpp
-  animation.cpp
-  "${CMAKE_CURRENT_BINARY_DIR}/default_config.cpp")
-target_include_directories(vmfer_host PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-find_package(ZLIB REQUIRED)  # crc32 of checkpoints
+  animation.cpp)
 # libwebp (libwebpmux: WebPAnimEncoder) encodes `vmfer render`'s animations.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(WEBPMUX REQUIRED IMPORTED_TARGET libwebpmux libwebp)
-target_link_libraries(vmfer_host PUBLIC vmfer::abi tomlplusplus::tomlplusplus
-                      ZLIB::ZLIB ${CMAKE_DL_LIBS} Threads::Threads
-                      PRIVATE PkgConfig::WEBPMUX)
-target_compile_definitions(vmfer_host PUBLIC
-  VMFER_PLUGIN_SUBDIR="${VMFER_PLUGIN_SUBDIR}"
-  VMFER_VERSION="${PROJECT_VERSION}")
+target_link_libraries(vmfer_host PUBLIC vmfer_host_config PRIVATE PkgConfig::WEBPMUX)
 
 # `vmfer sweep` under mpirun/srun (VMFER_HAVE_MPI, top-level CMakeLists.txt).
 # Linking MPI initialises nothing: only a sweep started by a launcher calls
