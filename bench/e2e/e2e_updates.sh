@@ -15,8 +15,9 @@
 # warm-up, which other jobs on a shared machine disturb less than wall time
 # (run.threads = 1: the learner uses one thread). The samplers take
 # turns for ROUNDS rounds, each round starting one sampler further on; each
-# run is compared with the "same" run of its round (the TD3 baseline: the actor reuses the uniform critic batch) and the
-# median of those ratios is printed, with each sampler's median rate.
+# run is compared with the "same" run of its round (the TD3 baseline: the
+# actor reuses the uniform critic batch) and the median of those ratios is
+# printed, with each sampler's median rate.
 set -euo pipefail
 build="${1:-build}"
 n="${2:-1000000}"
