@@ -47,6 +47,8 @@ void print_refusals(const PluginSet &plugins) {
 int cmd_train(const std::optional<std::string> &config_path,
               const std::vector<std::string> &sets, const std::string &out,
               const std::string &resume_dir) {
+  // Before the plugins are loaded, until after they are unloaded.
+  const InterruptScope signals;
   if (!resume_dir.empty()) {
     if (!out.empty())
       throw ConfigError(

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "errors.hpp"
@@ -41,26 +42,29 @@ extern "C" void on_signal(int) {
   }
 }
 
-/// Installs the handlers for the life of a training, restores them after.
-class SignalScope {
- public:
-  SignalScope() {
-    g_interrupted = false;
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~SignalScope() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
+bool g_scope_held = false;
 
- private:
-  struct sigaction old_int_ {
-  }, old_term_{};
-};
+}  // namespace
+
+InterruptScope::InterruptScope() {
+  g_interrupted = false;
+  g_scope_held = true;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, &old_int_);
+  sigaction(SIGTERM, &sa, &old_term_);
+}
+
+InterruptScope::~InterruptScope() {
+  sigaction(SIGINT, &old_int_, nullptr);
+  sigaction(SIGTERM, &old_term_, nullptr);
+  g_scope_held = false;
+}
+
+bool InterruptScope::held() { return g_scope_held; }
+
+namespace {
 
 // --- configuration comparison ---------------------------------------------
 
@@ -333,7 +337,6 @@ void Trainer::write_checkpoint(uint64_t done) {
 }
 
 int Trainer::loop(uint64_t first) {
-  SignalScope signals;
   const Settings &s = run_.settings;
   uint64_t step = first;
   for (; step < s.steps && !g_interrupted; ++step) {
@@ -407,6 +410,8 @@ std::string run_folder(const Config &c, const std::string &out_override) {
 int train(const Config &config, const std::string &run_dir,
           const std::vector<std::string> &refusals) {
   refuse_used_folder(run_dir);  // before the instances: fail fast
+  std::optional<InterruptScope> signals;
+  if (!InterruptScope::held()) signals.emplace();
   Trainer t(config, run_dir);
   t.note_refusals(refusals);
   try {
@@ -481,6 +486,8 @@ int resume(const Config &config, const std::string &run_dir,
       if (fd >= 0) ::close(fd);
     }
   } close_log{log_fd};
+  std::optional<InterruptScope> signals;
+  if (!InterruptScope::held()) signals.emplace();
   Trainer t(config, run_dir);
   t.note_refusals(refusals);
   try {

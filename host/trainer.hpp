@@ -7,6 +7,7 @@
 // and exits with 130; a second signal ends the process at once.
 #pragma once
 
+#include <csignal>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,30 @@
 #include "loader.hpp"
 
 namespace vmfer::host {
+
+/// The SIGINT and SIGTERM handlers of one `vmfer train`, installed for the
+/// life of the scope and then restored. `vmfer train` holds one from before
+/// the plugins are loaded until after they are unloaded, so that no signal
+/// in that time ends the process by the default action (exit 143 while the
+/// host tears down a finished run). A first signal makes the training stop
+/// after its current step; one that comes after the last step changes
+/// nothing (the run is complete and exits 0); a second ends the process at
+/// once with 130. train() and resume() install their own scope when none
+/// is held. Not reentrant: one scope at a time, on the main thread.
+class InterruptScope {
+ public:
+  InterruptScope();
+  ~InterruptScope();
+  InterruptScope(const InterruptScope &) = delete;
+  InterruptScope &operator=(const InterruptScope &) = delete;
+
+  /// Whether a scope is held now.
+  static bool held();
+
+ private:
+  struct sigaction old_int_ {
+  }, old_term_{};
+};
 
 /// The run folder: out_override, else run.out, else
 /// runs/<YYYYmmdd-HHMMSS>-<env>-<algorithm>-s<seed>.

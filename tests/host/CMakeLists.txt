@@ -6,7 +6,8 @@ vmfer_add_test(host_unit_test SOURCES host_unit_test.cpp LIBRARIES vmfer_host)
 if(TARGET mujoco-envs)
   vmfer_add_test(checkpoint_test SOURCES checkpoint_test.cpp
     LIBRARIES vmfer_host
-    NEEDS_HOST NEEDS_PLUGINS uniform pendulum td3 sac vmf per mujoco-envs)
+    NEEDS_HOST NEEDS_PLUGINS uniform pendulum td3 sac vmf per mujoco-envs
+    vmfer_test_plugins)
 endif()
 # report_test checks every SVG with python3's XML parser; the interpreter
 # itself, not a launcher script (a pyenv shim costs a second per call).

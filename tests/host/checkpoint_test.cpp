@@ -423,6 +423,30 @@ TEST_CASE("a second interrupt ends the process at once", "[checkpoint]") {
   CHECK(wait_exit(pid) == 130);
 }
 
+TEST_CASE("a signal while the host leaves a finished run changes nothing",
+          "[checkpoint]") {
+  // fragile-slow-exit takes 2 s to destroy its instance, after the run has
+  // written its last checkpoint and status.toml: SIGTERM comes then.
+  TempDir tmp;
+  const std::string dir = tmp / "run", config = tmp / "c.toml";
+  std::ofstream(config) << "plugin_paths = [\"" VMFER_TEST_PLUGIN_DIR "\"]\n"
+                        << "[run]\nsteps = 300\nwarmup_steps = 100\n"
+                           "eval_episodes = 0\nprogress = \"off\"\n"
+                           "[env]\nplugin = \"pendulum\"\n"
+                           "[algorithm]\nplugin = \"fragile-slow-exit\"\n";
+  const pid_t pid = spawn({"train", config, "--out", dir});
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (state_of(dir) != "finished" &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  REQUIRE(state_of(dir) == "finished");
+  kill(pid, SIGTERM);
+  CHECK(wait_exit(pid) == 0);
+  CHECK(state_of(dir) == "finished");
+  CHECK(step_of(dir) == 300);
+}
+
 TEST_CASE("the run folder is made only once every plugin instance exists",
           "[checkpoint]") {
   TempDir tmp;

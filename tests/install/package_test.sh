@@ -103,10 +103,10 @@ short=(--set run.steps=400 --set run.warmup_steps=100 --set run.eval_every=200
 # run stopped by SIGTERM after its checkpoint at step 200 and resumed into
 # runs/NAME-TAG-resumed, which must give the same eval.csv and train.csv.
 # Plugins that take no time (a run of trivial C plugins does its 400 steps
-# in milliseconds) can finish the run before the signal arrives, or while
-# the host is leaving; then both runs are made again with an evaluation
-# every 5 steps and a checkpoint at every step, which makes status.toml
-# follow the run step by step and the run slow enough to be stopped.
+# in milliseconds) can finish the run before the signal arrives; then both
+# runs are made again with an evaluation every 5 steps and a checkpoint at
+# every step, which makes status.toml follow the run step by step and the
+# run slow enough to be stopped.
 train_and_resume() {
   local name="$1" tag="$2" config="$3"
   shift 3
@@ -134,8 +134,8 @@ train_and_resume() {
     kill -TERM "$pid" 2>/dev/null || true
     code=0
     wait "$pid" || code=$?
-    # 0: finished first; 143: the signal came as the host was leaving.
-    [ "$code" = 0 ] || [ "$code" = 143 ] || break
+    # 0: finished before the signal came (or as the host was leaving).
+    [ "$code" = 0 ] || break
   done
   [ "$code" = 130 ] || { cat "$logs.stopped.log" >&2; fail "$name: the stopped run of $(basename "$config") exited with $code, not 130"; }
   "$vmfer" train --resume "$run" 2>"$logs.resume.log" ||

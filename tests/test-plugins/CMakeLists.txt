@@ -38,8 +38,9 @@ list(APPEND test_plugins duplicate-pendulum)
 vmfer_add_plugin(probe SOURCES probe.cpp OUTPUT_DIR "${out}" NO_INSTALL)
 list(APPEND test_plugins probe)
 # fragile.cpp: a valid SDK algorithm, and one library per flaw that only the
-# deeper checks of `vmfer check` reach (a leak, a crash on NaN).
-foreach(flaw NONE LEAK CRASH_NAN)
+# deeper checks of `vmfer check` reach (a leak, a crash on NaN), and one
+# that is slow to destroy (for the host's signal handling as it leaves).
+foreach(flaw NONE LEAK CRASH_NAN SLOW_EXIT)
   set(name fragile)
   if(NOT flaw STREQUAL "NONE")
     string(TOLOWER "${flaw}" lower)

@@ -3,12 +3,15 @@
 // `vmfer check` reach:
 //   FRAGILE_LEAK       every instance keeps 64 KiB after destroy()
 //   FRAGILE_CRASH_NAN  act() dereferences NULL on a NaN observation
+//   FRAGILE_SLOW_EXIT  destroy() takes 2 s (a plugin releasing much memory)
 // Without a flaw the library passes every check. ALG_ID names the plugin.
 #include <vmfer/sdk/vmfer.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <thread>
 #include <vector>
 
 #ifndef ALG_ID
@@ -52,6 +55,9 @@ class Fragile final : public Algorithm {
     leak();
 #endif
   }
+#ifdef FRAGILE_SLOW_EXIT
+  ~Fragile() override { std::this_thread::sleep_for(std::chrono::seconds(2)); }
+#endif
   vmfer_algorithm_info_t info() const override { return {1, 1}; }
   void act(uint32_t n, const float *obs, bool, float *action) override {
 #ifdef FRAGILE_CRASH_NAN
