@@ -305,6 +305,14 @@ void require_same_tree(const RankTree &got, const RankTree &want) {
   }
   for (uint64_t r = 1; r <= want.size(); ++r)
     REQUIRE(got.select(r) == want.select(r));
+  // select_many over every rank, in an order that is not the rank order
+  // (groups of descents that part at the root), against select().
+  std::vector<uint64_t> ranks(want.size()), slots(want.size());
+  for (uint64_t i = 0; i < ranks.size(); ++i)
+    ranks[i] = 1 + (i * 7919) % want.size();
+  got.select_many(ranks.data(), ranks.size(), slots.data());
+  for (uint64_t i = 0; i < ranks.size(); ++i)
+    REQUIRE(slots[i] == want.select(ranks[i]));
 }
 
 }  // namespace
@@ -521,10 +529,18 @@ TEST_CASE("RankCdf::draw gives the smallest rank with C(r) > u C(n)",
         us.push_back(std::nextafter(edge, 0.0));
         if (edge < 1.0) us.push_back(std::nextafter(edge, 1.0));
       }
+      us.erase(std::remove_if(us.begin(), us.end(),
+                              [](double u) { return !(u < 1.0); }),
+               us.end());
       for (double u : us) {
-        if (!(u < 1.0)) continue;
         INFO("u " << u);
         REQUIRE(cdf.draw(u, n) == expected(u, n));
+      }
+      std::vector<uint64_t> ranks(us.size());
+      cdf.draw_many(us.data(), us.size(), n, ranks.data());
+      for (std::size_t i = 0; i < us.size(); ++i) {
+        INFO("draw_many, u " << us[i]);
+        REQUIRE(ranks[i] == expected(us[i], n));
       }
     }
   }

@@ -289,6 +289,8 @@ class PerRank final : public Sampler {
         cdf_(setup_.capacity, alpha_),
         beta_(beta0_),
         rng_(setup_.seed),
+        draws_(std::max<uint32_t>(1, setup_.max_batch_size)),
+        ranks_(draws_.size()),
         batch_slot_(setup_.max_batch_size),
         batch_key_(setup_.max_batch_size),
         batch_gen_(setup_.max_batch_size) {
@@ -317,13 +319,22 @@ class PerRank final : public Sampler {
     beta_ = annealed_beta(beta0_, anneal_, progress);
     const double exponent = alpha_ * beta_;
     const double inv_n = 1.0 / static_cast<double>(size);
-    for (uint32_t i = 0; i < n; ++i) {
-      const uint64_t r = cdf_.draw(rng_.uniform(), size);  // P(r) ~ r^-alpha
-      slot[i] = tree_.select(r);
-      // w_i = (N P(i))^-beta / max_j (N P(j))^-beta = (rank / N)^(alpha beta)
-      weight[i] = static_cast<float>(
-          std::pow(static_cast<double>(r) * inv_n, exponent));
-      if (!(weight[i] > 0.0f)) weight[i] = std::numeric_limits<float>::min();
+    // P(r) ~ r^-alpha, then the slots of the ranks: a batch's worth of
+    // searches and descents at a time, their cache misses overlapped.
+    for (uint32_t done = 0; done < n;) {
+      const uint32_t m = std::min<uint32_t>(n - done, uint32_t(draws_.size()));
+      for (uint32_t i = 0; i < m; ++i) draws_[i] = rng_.uniform();
+      cdf_.draw_many(draws_.data(), m, size, ranks_.data());
+      tree_.select_many(ranks_.data(), m, slot + done);
+      for (uint32_t i = 0; i < m; ++i) {
+        // w_i = (N P(i))^-beta / max_j (N P(j))^-beta
+        //     = (rank / N)^(alpha beta)
+        float &w = weight[done + i];
+        w = static_cast<float>(
+            std::pow(static_cast<double>(ranks_[i]) * inv_n, exponent));
+        if (!(w > 0.0f)) w = std::numeric_limits<float>::min();
+      }
+      done += m;
     }
   }
 
@@ -393,6 +404,9 @@ class PerRank final : public Sampler {
   double max_key_ = 1.0;
   double beta_;
   Rng rng_;
+  // max_batch_size (at least 1) each: sample()'s uniform draws and ranks.
+  std::vector<double> draws_;
+  std::vector<uint64_t> ranks_;
   // max_batch_size each: the slots, keys and generations of one update().
   std::vector<uint64_t> batch_slot_;
   std::vector<double> batch_key_;

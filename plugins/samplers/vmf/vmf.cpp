@@ -364,17 +364,23 @@ class VmfRank final : public VmfBase {
       : VmfBase(rank_context("vmf-rank", ctx), "vmf-rank"),
         tree_(setup_.capacity),
         cdf_(setup_.capacity, ctx.params.real("alpha")),
+        ranks_(draws_.size()),
         batch_gen_(setup_.max_batch_size) {}
 
   void sample(uint32_t n, double, uint64_t *slot, float *weight) override {
     const uint64_t size = tree_.size();
     if (size == 0)
       throw InvalidState(id_ + ": sample: no transition has been inserted");
-    for (uint32_t i = 0; i < n; ++i) {
-      // r ~ P(r) = r^-alpha / C(N), then the slot of rank r.
-      slot[i] = tree_.select(cdf_.draw(rng_.uniform(), size));
-      weight[i] = 1.0f;
+    // r ~ P(r) = r^-alpha / C(N), then the slot of rank r; the searches and
+    // descents of a batch's worth at a time, their cache misses overlapped.
+    for (uint32_t done = 0; done < n;) {
+      const uint32_t m = std::min<uint32_t>(n - done, uint32_t(draws_.size()));
+      for (uint32_t i = 0; i < m; ++i) draws_[i] = rng_.uniform();
+      cdf_.draw_many(draws_.data(), m, size, ranks_.data());
+      tree_.select_many(ranks_.data(), m, slot + done);
+      done += m;
     }
+    std::fill(weight, weight + n, 1.0f);
   }
 
   void save(StateWriter &w) const override {
@@ -422,6 +428,7 @@ class VmfRank final : public VmfBase {
  private:
   RankTree tree_;                    // stored slots ordered by p descending
   RankCdf cdf_;                      // C(r) = sum_{j<=r} j^-alpha
+  std::vector<uint64_t> ranks_;      // as draws_: sample()'s ranks
   std::vector<uint64_t> batch_gen_;  // max_batch_size: store_batch's salts
 };
 

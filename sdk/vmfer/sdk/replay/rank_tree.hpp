@@ -27,7 +27,8 @@
 //     twenty of a binary search at 1e6 ranks (cache misses when the table
 //     is cold).
 //
-// Sampling a slot is therefore: r ~ RankCdf, slot = RankTree::select(r).
+// Sampling a slot is therefore: r ~ RankCdf, slot = RankTree::select(r)
+// (for a batch: RankCdf::draw_many, then RankTree::select_many).
 // Memory: 17 bytes per slot plus 16 to 32 bytes per stored entry (leaves
 // between half and completely full; nodes are allocated in 2 MB chunks) for
 // the tree, 16 bytes per slot for the tables.
@@ -77,6 +78,7 @@ namespace vmfer::sdk::replay {
 /// about 2 ln N (one per node on the path).
 ///
 ///   select(r)  descend, skipping whole children by their counts  O(log N)
+///   select_many  a batch of select()s with their cache misses overlapped
 ///   set(s, k)  remove s's entry (found by its old key), insert (k, s):
 ///              counts adjusted on the two paths, full nodes split  O(log N)
 ///   set_many   a batch of set()s with their cache misses overlapped
@@ -224,6 +226,39 @@ class RankTree {
     return leaves_[node].tag[r - 1] & 0xffffffffULL;
   }
 
+  /// out[i] = select(ranks[i]) for i = 0 .. n-1, with the cache misses of
+  /// the descents overlapped: kGroup of them walk down together, one level
+  /// at a time, and each level's nodes are requested before the first of
+  /// them is read (as set_many's warm()). Every rank must be in 1 ..
+  /// size().
+  void select_many(const std::uint64_t *ranks, std::size_t n,
+                   std::uint64_t *out) const {
+    for (std::size_t g = 0; g < n; g += kGroup) {
+      const std::size_t m = std::min(kGroup, n - g);
+      std::uint32_t node[kGroup];
+      std::uint64_t r[kGroup];
+      for (std::size_t j = 0; j < m; ++j) {
+        node[j] = root_;
+        r[j] = ranks[g + j];
+      }
+      for (std::uint32_t level = 0; level < height_; ++level) {
+        if (level > 0)  // a select reads the counts (and one child)
+          for (std::size_t j = 0; j < m; ++j)
+            prefetch(&inners_[node[j]].count[0], sizeof(Inner::count));
+        for (std::size_t j = 0; j < m; ++j) {
+          const Inner &in = inners_[node[j]];
+          std::uint32_t i = 0;
+          while (r[j] > in.count[i]) r[j] -= in.count[i++];
+          node[j] = in.child[i];
+        }
+      }
+      for (std::size_t j = 0; j < m; ++j)
+        prefetch(&leaves_[node[j]].tag[r[j] - 1], sizeof(std::uint64_t));
+      for (std::size_t j = 0; j < m; ++j)
+        out[g + j] = leaves_[node[j]].tag[r[j] - 1] & 0xffffffffULL;
+    }
+  }
+
   /// The rank (1-based) of a slot in the tree. O(log N).
   std::uint64_t rank_of(std::uint64_t slot) const {
     if (!in_[slot])
@@ -336,40 +371,41 @@ class RankTree {
     bool huge_;
   };
 
-  // a comes before b: larger key first, then smaller tag.
-  static bool before(const Entry &a, const Entry &b) {
-    return a.key > b.key || (a.key == b.key && a.tag < b.tag);
-  }
+  // The order: a comes before b when a.key > b.key, or when the keys are
+  // equal and a.tag < b.tag (position() and child_for() search by it).
+  //
   // a and b have the same place in the order (a set() from a to b is a
   // no-op).
   static bool same_place(const Entry &a, const Entry &b) {
     return a.key == b.key && a.tag == b.tag;
   }
-  // First position in leaf l whose entry is not before e.
-  static std::uint32_t position(const Leaf &l, const Entry &e) {
-    std::uint32_t lo = 0, hi = l.n;
-    while (lo < hi) {
-      const std::uint32_t mid = (lo + hi) / 2;
-      if (before({l.key[mid], l.tag[mid]}, e)) {
-        lo = mid + 1;
-      } else {
-        hi = mid;
-      }
-    }
-    return lo;
+  // How many of keys[0 .. n-1] (descending) are larger than k. A count
+  // without branches, which the compiler vectorizes: a binary search over
+  // the same few cache lines takes a branch that goes either way with
+  // equal odds for random keys at every step, and its mispredictions cost
+  // more than the compares of the whole node.
+  static std::uint32_t count_larger(const double *keys, std::uint32_t n,
+                                    double k) {
+    std::uint32_t c = 0;
+    for (std::uint32_t j = 0; j < n; ++j) c += keys[j] > k ? 1u : 0u;
+    return c;
   }
-  // The child whose range holds e: the last i with sep_i <= e.
+  // First position in leaf l whose entry is not before e: past the larger
+  // keys, then past the equal keys with smaller tags (a run that is short
+  // but where priorities tie).
+  static std::uint32_t position(const Leaf &l, const Entry &e) {
+    std::uint32_t j = count_larger(l.key, l.n, e.key);
+    while (j < l.n && l.key[j] == e.key && l.tag[j] < e.tag) ++j;
+    return j;
+  }
+  // The child whose range holds e: the last i with sep_i <= e, that is,
+  // one before the first separator i >= 1 that e is before (past the
+  // larger keys, then past the equal keys with tags not above e's).
   static std::uint32_t child_for(const Inner &n, const Entry &e) {
-    std::uint32_t lo = 1, hi = n.n;  // first i >= 1 with e before sep_i
-    while (lo < hi) {
-      const std::uint32_t mid = (lo + hi) / 2;
-      if (before(e, {n.sep_key[mid], n.sep_tag[mid]})) {
-        hi = mid;
-      } else {
-        lo = mid + 1;
-      }
-    }
-    return lo - 1;
+    if (n.n <= 1) return 0;
+    std::uint32_t i = 1 + count_larger(n.sep_key + 1, n.n - 1, e.key);
+    while (i < n.n && n.sep_key[i] == e.key && !(e.tag < n.sep_tag[i])) ++i;
+    return i - 1;
   }
 
   // Asks the CPU to start loading the cache lines (64 bytes) that hold
@@ -632,6 +668,20 @@ class RankCdf {
   std::uint64_t draw(double u, std::uint64_t n) const {
     const double target = u * total(n);
     return first_above(target, start(target, n), n) + 1;
+  }
+
+  /// ranks[i] = draw(u[i], n) for i = 0 .. count-1, with the table's cache
+  /// misses overlapped: every search's start is computed and its line of
+  /// the table requested before the first search reads it.
+  void draw_many(const double *u, std::size_t count, std::uint64_t n,
+                 std::uint64_t *ranks) const {
+    const double t = total(n);
+    for (std::size_t i = 0; i < count; ++i) {
+      ranks[i] = start(u[i] * t, n);
+      replay::prefetch(&cdf_[ranks[i]]);
+    }
+    for (std::size_t i = 0; i < count; ++i)
+      ranks[i] = first_above(u[i] * t, ranks[i], n) + 1;
   }
 
   /// Effective sample size divided by n: (sum P)^2 / (n sum P^2) =
