@@ -6,7 +6,8 @@
 #
 # ALG (default td3) is the algorithm plugin; with redq every step is its G =
 # 20 critic updates, so the rates are environment steps per second.
-# VMFER_E2E_SAMPLERS="same vmf-uncertainty" times only those actor samplers.
+# VMFER_E2E_SAMPLERS="same vmf-uncertainty" times only those actor samplers;
+# an entry PLUGIN+KEY=VALUE (vmf-rank+alpha=0) also sets actor_sampler.KEY.
 #
 # The replay is filled with N random warm-up steps on bench-env (obs 11,
 # action 3: Hopper's sizes), then UPDATE_STEPS steps run with one critic
@@ -46,8 +47,11 @@ for ((round = 1; round <= rounds; round++)); do
   for ((i = 0; i < count; i++)); do
     sampler="${samplers[$(((round - 1 + i) % count))]}"
     out="$tmp/$sampler-$round"
+    plugin="${sampler%%+*}"
+    extra=()
+    [ "$plugin" != "$sampler" ] && extra=(--set "actor_sampler.${sampler#*+}")
     "$exe" train --set env.plugin=bench-env --set algorithm.plugin="$alg" \
-      --set actor_sampler.plugin="$sampler" \
+      --set actor_sampler.plugin="$plugin" "${extra[@]}" \
       --set run.steps=$((n + updates)) --set run.warmup_steps="$n" \
       --set run.log_every=200 --set run.eval_episodes=0 --set run.progress=off \
       --set replay.capacity="$n" --out "$out" 2>/dev/null
