@@ -32,8 +32,16 @@ namespace {
 // ------------------------------------------------------------------
 
 std::atomic<bool> g_interrupted{false};
+// Set once the run folder is about to be made (or, resuming, exists): from
+// then on a first signal stops the training at a step boundary; before,
+// there is nothing to keep, and it ends the process at once.
+std::atomic<bool> g_run_begun{false};
 
 extern "C" void on_signal(int) {
+  if (!g_run_begun.load()) {
+    report_current_call("\nvmfer: interrupted before the run began, while");
+    _exit(130);
+  }
   if (g_interrupted.exchange(true)) {
     report_current_call(
         "\nvmfer: second interrupt: exiting at once, without a checkpoint, "
@@ -48,6 +56,7 @@ bool g_scope_held = false;
 
 InterruptScope::InterruptScope() {
   g_interrupted = false;
+  g_run_begun = false;
   g_scope_held = true;
   struct sigaction sa {};
   sa.sa_handler = on_signal;
@@ -229,6 +238,7 @@ int Trainer::start() {
   // The folder is made only now that every instance exists; an existing
   // non-empty folder is never touched.
   refuse_used_folder(dir_);
+  g_run_begun = true;  // a signal from here on stops at a step boundary
   std::error_code ec;
   fs::create_directories(dir_, ec);
   if (ec)
@@ -258,6 +268,7 @@ int Trainer::start() {
 }
 
 int Trainer::resume(const CheckpointReader &ck) {
+  g_run_begun = true;  // the folder and its checkpoint exist
   const toml::table manifest = parse_section(ck, "manifest");
   const uint64_t done = uint64_t(manifest["step"].value_or(int64_t(-1)));
   if (done > run_.settings.steps)

@@ -20,11 +20,15 @@ namespace vmfer::host {
 /// life of the scope and then restored. `vmfer train` holds one from before
 /// the plugins are loaded until after they are unloaded, so that no signal
 /// in that time ends the process by the default action (exit 143 while the
-/// host tears down a finished run). A first signal makes the training stop
-/// after its current step; one that comes after the last step changes
-/// nothing (the run is complete and exits 0); a second ends the process at
-/// once with 130. train() and resume() install their own scope when none
-/// is held. Not reentrant: one scope at a time, on the main thread.
+/// host tears down a finished run). A signal before the run begins (while
+/// the plugins are loaded and their instances made, before the run folder
+/// exists) ends the process at once with 130: there is nothing to keep. Once
+/// the run has begun, a first signal makes the training stop after its
+/// current step, with a checkpoint; one that comes after the last step
+/// changes nothing (the run is complete and exits 0); a second ends the
+/// process at once with 130. train() and resume() install their own scope
+/// when none is held. Not reentrant: one scope at a time, on the main
+/// thread.
 class InterruptScope {
  public:
   InterruptScope();

@@ -423,6 +423,37 @@ TEST_CASE("a second interrupt ends the process at once", "[checkpoint]") {
   CHECK(wait_exit(pid) == 130);
 }
 
+TEST_CASE("an interrupt before the run begins ends the process at once",
+          "[checkpoint]") {
+  // broken-hang-init never returns from its entry's init, so discovery waits
+  // for the loader's time-out (20 s) in its probe process. SIGINT goes to
+  // the whole process group, as Ctrl-C in a terminal, so that the probe ends
+  // too. Had the signal only been noted, the loader would go on and the run
+  // would begin (a run folder, exit 130 after step 0, or 0).
+  TempDir tmp;
+  const std::string dir = tmp / "run", config = tmp / "c.toml",
+                    err = tmp / "stderr.txt";
+  std::ofstream(config) << "plugin_paths = [\"" VMFER_TEST_PLUGIN_DIR
+                           "/hanging\"]\n[run]\nsteps = 300\n"
+                           "progress = \"off\"\n";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setpgid(0, 0);
+    const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, STDERR_FILENO);
+    unsetenv("VMFER_PLUGIN_PATH");
+    execl(kExe.c_str(), kExe.c_str(), "train", config.c_str(), "--out",
+          dir.c_str(), static_cast<char *>(nullptr));
+    _exit(127);
+  }
+  setpgid(pid, pid);  // either side may run first
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // in discovery
+  kill(-pid, SIGINT);
+  CHECK(wait_exit(pid) == 130);
+  CHECK_FALSE(fs::exists(dir));
+  CHECK_THAT(slurp(err), Catch::Contains("interrupted before the run began"));
+}
+
 TEST_CASE("a signal while the host leaves a finished run changes nothing",
           "[checkpoint]") {
   // fragile-slow-exit takes 2 s to destroy its instance, after the run has
