@@ -140,8 +140,8 @@ int main(int argc, char **argv) {
         },
         repeat);
     std::printf("%3d  %9.2f %9.2f  %9.2f %9.2f  %10.2f %9.2f  %10.2f %9.2f\n",
-                m, fwd_gemm, fwd_dots, dw_gemm, dw_thin, chain_gemm,
-                chain_thin, in_gemm, in_thin);
+                m, fwd_gemm, fwd_dots, dw_gemm, dw_thin, chain_gemm, chain_thin,
+                in_gemm, in_thin);
   }
   return 0;
 }
