@@ -18,7 +18,9 @@
 # turns for ROUNDS rounds, each round starting one sampler further on; each
 # run is compared with the "same" run of its round (the TD3 baseline: the
 # actor reuses the uniform critic batch) and the median of those ratios is
-# printed, with each sampler's median rate.
+# printed, with each sampler's median rate, and the machine's GEMM rate
+# before and after the rounds (bench/learner/learner_bench --gemm-only,
+# when it is built).
 set -euo pipefail
 build="${1:-build}"
 n="${2:-1000000}"
@@ -38,6 +40,15 @@ rate() {  # steps per CPU-second over the train.csv rows after warm-up
 
 # VMFER_E2E_SAMPLERS (space-separated, "same" first) narrows the list.
 read -r -a samplers <<<"${VMFER_E2E_SAMPLERS:-same uniform vmf-uncertainty vmf-rank}"
+# The machine's GEMM rate before and after the rounds (bench/learner).
+gemm() {
+  if [ -x "$build/bin/learner_bench" ]; then
+    "$build/bin/learner_bench" --gemm-only --repeat 3 --seconds 1
+  else
+    echo "sgemm: not measured ($build/bin/learner_bench is not built)"
+  fi
+}
+gemm_before="$(gemm)"
 declare -A rates
 count=${#samplers[@]}
 for ((round = 1; round <= rounds; round++)); do
@@ -66,7 +77,9 @@ paired() {
   awk -v a="$1" -v b="$2" 'BEGIN { n = split(a, x, " "); split(b, y, " ");
                                    for (i = 1; i <= n; i++) printf "%.3f ", x[i] / y[i] }'
 }
+gemm_after="$(gemm)"
 printf "%s, N = %s, %s update steps, %s rounds\n" "$alg" "$n" "$updates" "$rounds"
+printf "before the rounds: %s\nafter the rounds:  %s\n" "$gemm_before" "$gemm_after"
 printf "%-18s %10s %14s   %s\n" "actor_sampler" "steps/s" "ratio to same" "(per round)"
 for sampler in "${samplers[@]}"; do
   ratios="$(paired "${rates[$sampler]}" "${rates[same]}")"

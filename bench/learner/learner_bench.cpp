@@ -18,7 +18,9 @@
 // is the one-thread rate.
 //
 // The last three restrict the run to matching rows; --no-gemm skips the GEMM
-// reference (for a profile of the updates alone, e.g. under perf record).
+// reference (for a profile of the updates alone, e.g. under perf record);
+// --gemm-only prints the GEMM rate alone, the best of R windows of S seconds
+// (what bench/e2e/e2e_updates.sh reports beside its rounds).
 //
 // The machine may be shared. Every rate is the best of R timed windows of S
 // seconds, and "of GEMM" is the best rate over the best GEMM rate of the
@@ -170,7 +172,7 @@ int main(int argc, char **argv) {
   std::vector<int> threads = {1};
   int repeat = 3;
   std::string only_alg, only_task, only_actor;
-  bool measure_gemm = true;
+  bool measure_gemm = true, gemm_only = false;
   double budget = 2.0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
@@ -190,6 +192,8 @@ int main(int argc, char **argv) {
       budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-gemm"))
       measure_gemm = false;
+    else if (!std::strcmp(argv[i], "--gemm-only"))
+      gemm_only = true;
     else if (!std::strcmp(argv[i], "--alg") && i + 1 < argc)
       only_alg = argv[++i];
     else if (!std::strcmp(argv[i], "--task") && i + 1 < argc)
@@ -202,12 +206,21 @@ int main(int argc, char **argv) {
       std::fprintf(
           stderr,
           "usage: %s [--threads N[,M...]] [--seconds S] [--repeat R] [--alg A] "
-          "[--task T] [--actor plain|vmf]\n",
+          "[--task T] [--actor plain|vmf] [--no-gemm | --gemm-only]\n",
           argv[0]);
       return 2;
     }
   }
   sdk::nn::set_blas_threads(1);
+  if (gemm_only) {
+    double best = 0;
+    for (int r = 0; r < repeat; ++r) best = std::max(best, gemm_rate(budget));
+    std::printf(
+        "sgemm 256x256x256: %.1f GFLOP/s (best of %d windows of %g s, "
+        "one BLAS thread)\n",
+        best, repeat, budget);
+    return 0;
+  }
   const char *coretype = std::getenv("OPENBLAS_CORETYPE");
   std::printf("openblas_get_corename: %s (OPENBLAS_CORETYPE=%s)\n",
               sdk::nn::blas_corename(), coretype ? coretype : "(unset)");
