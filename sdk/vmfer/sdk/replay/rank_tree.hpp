@@ -48,6 +48,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+#if defined(__SSE2__) && defined(__x86_64__)
+#include <emmintrin.h>
+#endif
 
 #include "../error.hpp"
 #include "prefetch.hpp"
@@ -380,14 +383,32 @@ class RankTree {
     return a.key == b.key && a.tag == b.tag;
   }
   // How many of keys[0 .. n-1] (descending) are larger than k. A count
-  // without branches, which the compiler vectorizes: a binary search over
-  // the same few cache lines takes a branch that goes either way with
-  // equal odds for random keys at every step, and its mispredictions cost
-  // more than the compares of the whole node.
+  // without branches: a binary search over the same few cache lines takes
+  // a branch that goes either way with equal odds for random keys at every
+  // step, and its mispredictions cost more than the compares of the whole
+  // node. g++ 12 does not vectorize the plain loop (it compiles to one
+  // scalar compare per key), so on x86-64 the count takes two keys per
+  // compare (SSE2, in every x86-64 processor) into two running sums, in a
+  // fraction of the scalar loop's time. The keys are never NaN, so the
+  // compares give the same answer as the scalar `>`.
   static std::uint32_t count_larger(const double *keys, std::uint32_t n,
                                     double k) {
-    std::uint32_t c = 0;
-    for (std::uint32_t j = 0; j < n; ++j) c += keys[j] > k ? 1u : 0u;
+    std::uint32_t j = 0, c = 0;
+#if defined(__SSE2__) && defined(__x86_64__)
+    const __m128d kk = _mm_set1_pd(k);
+    __m128i a = _mm_setzero_si128(), b = _mm_setzero_si128();
+    for (; j + 4 <= n; j += 4) {  // a true compare is all ones, i.e. -1
+      a = _mm_sub_epi64(
+          a, _mm_castpd_si128(_mm_cmpgt_pd(_mm_loadu_pd(keys + j), kk)));
+      b = _mm_sub_epi64(
+          b, _mm_castpd_si128(_mm_cmpgt_pd(_mm_loadu_pd(keys + j + 2), kk)));
+    }
+    const __m128i sum = _mm_add_epi64(a, b);
+    c = static_cast<std::uint32_t>(
+        _mm_cvtsi128_si64(sum) +
+        _mm_cvtsi128_si64(_mm_unpackhi_epi64(sum, sum)));
+#endif
+    for (; j < n; ++j) c += keys[j] > k ? 1u : 0u;
     return c;
   }
   // First position in leaf l whose entry is not before e: past the larger
