@@ -110,11 +110,7 @@ std::unique_ptr<Arm> make_arm(const std::string &id, uint64_t n) {
   const std::size_t at = id.find('@');
   const std::string plugin = id.substr(0, at);
   arm->lib = std::make_unique<Library>(
-      at != std::string::npos
-          ? id.substr(at + 1)
-          : plugin_path(plugin == "per-rank"          ? "per"
-                        : plugin.rfind("vmf", 0) == 0 ? "vmf"
-                                                      : plugin));
+      at != std::string::npos ? id.substr(at + 1) : sampler_library(plugin));
   std::string err;
   arm->s = create(*arm->lib, plugin, make_setup(n, kCritics, kAct, kBatch, 1),
                   {}, &err);
@@ -228,9 +224,9 @@ int main(int argc, char **argv) {
       ++a.actor_updates;
       if (!a.feedback) continue;
       for (uint32_t i = 0; i < kBatch; ++i) fb.gen[i] = a.gen[fb.slot[i]];
+      const vmfer_feedback_t f = fb.fb();  // built outside the timed call
       const auto tu = Clock::now();
-      if (a.s->update(fb.fb()) != VMFER_OK)
-        fail(a.id + ": update: " + a.s->error());
+      if (a.s->update(f) != VMFER_OK) fail(a.id + ": update: " + a.s->error());
       a.update_s += since(tu);
     }
     if (timed) a.rate.push_back(per_block / (cpu_seconds() - c0));

@@ -73,9 +73,7 @@ void fill(vmfer::sdk::Rng &rng, bool td, const std::vector<uint64_t> &slot,
 }
 
 Result run(const std::string &id, uint64_t n, int iterations) {
-  Library lib(plugin_path(id == "per-rank"          ? "per"
-                          : id.rfind("vmf", 0) == 0 ? "vmf"
-                                                    : id));
+  Library lib(sampler_library(id));
   std::string err;
   auto s =
       create(lib, id, make_setup(n, kCritics, kActionDim, kBatch, 1), {}, &err);

@@ -25,6 +25,14 @@ inline std::string plugin_path(const std::string &name) {
   return std::string(VMFER_PLUGIN_DIR) + "/vmfer-" + name + ".so";
 }
 
+/// Path of the built library that offers sampler `id` (per and per-rank in
+/// vmfer-per.so, the vMF samplers in vmfer-vmf.so, uniform in its own).
+inline std::string sampler_library(const std::string &id) {
+  return plugin_path(id == "per-rank"          ? "per"
+                     : id.rfind("vmf", 0) == 0 ? "vmf"
+                                               : id);
+}
+
 /// A loaded plugin library (dlopen + init; deinit + dlclose at the end).
 class Library {
  public:
