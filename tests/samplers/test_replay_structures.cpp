@@ -224,6 +224,94 @@ TEST_CASE("SumTree: totals, prefix search and sum of squares",
   CHECK(m.min() == 2.0);
 }
 
+// The complete binary sum tree of sum_tree.hpp's file comment, every node
+// in memory (node 1 the root, node k's children 2k and 2k + 1): SumTree
+// stores it in blocks and must give its sums and descents bit for bit.
+struct BinarySumTree {
+  std::uint64_t leaves;
+  std::vector<double> node;
+  explicit BinarySumTree(std::uint64_t capacity)
+      : leaves(next_power_of_two(capacity < 1 ? 1 : capacity)),
+        node(2 * leaves, 0.0) {}
+  void set(std::uint64_t i, double v) {
+    std::uint64_t k = leaves + i;
+    node[k] = v;
+    for (k >>= 1; k >= 1; k >>= 1) node[k] = node[2 * k] + node[2 * k + 1];
+  }
+  std::uint64_t find(double u) const {
+    std::uint64_t k = 1;
+    while (k < leaves) {
+      const double left = node[2 * k];
+      if (u < left || node[2 * k + 1] <= 0.0) {
+        k = 2 * k;
+      } else {
+        u -= left;
+        k = 2 * k + 1;
+      }
+    }
+    return k - leaves;
+  }
+};
+
+TEST_CASE(
+    "SumTree gives the sums and draws of the binary sum tree, bit for "
+    "bit",
+    "[samplers][structures]") {
+  Rng rng(7);
+  // Leaves 2^0 .. 2^20: the top stored depth 0, 1 and 2, one to seven
+  // stored depths, descents one by one and batched (from 2^19 leaves).
+  for (std::uint64_t capacity : {1u, 2u, 3u, 4u, 5u, 8u, 9u, 16u, 33u, 64u,
+                                 100u, 513u, 4097u, 70000u, 524288u, 600001u}) {
+    INFO("capacity " << capacity);
+    SumTree tree(capacity);
+    BinarySumTree ref(capacity);
+    for (int round = 0; round < 6; ++round) {
+      // Values over many magnitudes (sums that round, leaves too small to
+      // change their parent's sum) and zeros (subtrees without mass).
+      const std::size_t n =
+          round == 0 ? std::size_t(capacity) : 1 + rng.below(200);
+      for (std::size_t j = 0; j < n; ++j) {
+        const std::uint64_t i = round == 0 ? j : rng.below(capacity);
+        const double v =
+            rng.below(5) == 0
+                ? 0.0
+                : rng.uniform() * std::ldexp(1.0, int(rng.below(80)) - 40);
+        tree.set(i, v);
+        ref.set(i, v);
+      }
+      REQUIRE(tree.total() == ref.node[1]);
+      if (!(ref.node[1] > 0.0)) continue;
+      // Draws, the prefix sums of a few leaves (the edges of intervals),
+      // the total and beyond (rounding past the end).
+      std::vector<double> u;
+      for (int j = 0; j < 200; ++j) u.push_back(rng.uniform() * ref.node[1]);
+      for (int j = 0; j < 20; ++j) {
+        const std::uint64_t leaf = rng.below(capacity);
+        double prefix = 0.0;
+        for (std::uint64_t i = 0; i < leaf; ++i) prefix += tree.get(i);
+        u.push_back(prefix);
+        u.push_back(std::nextafter(prefix, 0.0));
+      }
+      u.push_back(ref.node[1]);
+      u.push_back(std::nextafter(ref.node[1], 0.0));
+      u.push_back(2.0 * ref.node[1]);
+      std::vector<std::uint64_t> got(u.size());
+      tree.find_many(u.data(), u.size(), got.data());
+      for (std::size_t j = 0; j < u.size(); ++j) {
+        INFO("u = " << u[j]);
+        REQUIRE(tree.find(u[j]) == ref.find(u[j]));
+        REQUIRE(got[j] == ref.find(u[j]));
+      }
+    }
+    // assign() builds the same sums.
+    std::vector<double> values(capacity);
+    for (std::uint64_t i = 0; i < capacity; ++i) values[i] = tree.get(i);
+    SumTree built(capacity);
+    built.assign(values);
+    REQUIRE(built.total() == ref.node[1]);
+  }
+}
+
 TEST_CASE("RankTree matches a full sort under random changes",
           "[samplers][structures]") {
   // Small: one or two levels, many ties. Large: several inner levels, leaf
