@@ -8,6 +8,8 @@
 # 20 critic updates, so the rates are environment steps per second.
 # VMFER_E2E_SAMPLERS="same vmf-uncertainty" times only those actor samplers;
 # an entry PLUGIN+KEY=VALUE (vmf-rank+alpha=0) also sets actor_sampler.KEY.
+# bench-gradients (bench/e2e) draws as uniform does but asks for the vMF
+# samplers' gradient feedback: its ratio is the ceiling of such a sampler.
 #
 # The replay is filled with N random warm-up steps on bench-env (obs 11,
 # action 3: Hopper's sizes), then UPDATE_STEPS steps run with one critic
@@ -39,7 +41,7 @@ rate() {  # steps per CPU-second over the train.csv rows after warm-up
 }
 
 # VMFER_E2E_SAMPLERS (space-separated, "same" first) narrows the list.
-read -r -a samplers <<<"${VMFER_E2E_SAMPLERS:-same uniform vmf-uncertainty vmf-rank}"
+read -r -a samplers <<<"${VMFER_E2E_SAMPLERS:-same uniform bench-gradients vmf-uncertainty vmf-rank}"
 # The machine's GEMM rate before and after the rounds (bench/learner).
 gemm() {
   if [ -x "$build/bin/learner_bench" ]; then
