@@ -513,6 +513,87 @@ TEST_CASE("RankTree::set_many leaves the order of set() called in turn",
 }
 
 TEST_CASE(
+    "RankTree::set_many of drawn slots (removals from select_many's "
+    "hints) leaves the order of set() called in turn",
+    "[samplers][structures]") {
+  // As a rank sampler does: draw slots with select_many, then re-key them
+  // with set_many. In between, now and then, other changes that the hints
+  // must survive or be dropped for: single set()s of drawn slots (moved in
+  // or out of their leaf), erase()s and new slots (splits, merges, frees),
+  // and a second select_many before the re-key. A drain phase takes leaves
+  // down to a quarter full, where a removal must merge.
+  struct Case {
+    uint64_t cap;
+    int rounds;
+    uint64_t distinct;
+  };
+  const Case c = GENERATE(Case{300, 1500, 12}, Case{140000, 150, 1u << 30});
+  RankTree want(c.cap), got(c.cap);
+  Rng rng(23);
+  for (uint64_t s = 0; s < c.cap; ++s) {
+    const double k = static_cast<double>(rng.below(c.distinct));
+    want.set(s, k, 1);
+    got.set(s, k, 1);
+  }
+  std::vector<uint64_t> ranks, drawn, salt;
+  std::vector<double> key;
+  for (int round = 0; round < c.rounds; ++round) {
+    const double phase = static_cast<double>(round) / c.rounds;
+    const bool drain = phase > 0.4 && phase < 0.6;
+    const bool refill = phase >= 0.6 && phase < 0.7;
+    if (want.size() == 0) break;
+    const uint64_t n = 1 + rng.below(300);
+    ranks.resize(n);
+    drawn.resize(n);
+    for (uint64_t &r : ranks) r = 1 + rng.below(want.size());
+    got.select_many(ranks.data(), n, drawn.data());
+    if (rng.uniform() < 0.2) {  // a second draw before the re-key
+      std::vector<uint64_t> more(n);
+      got.select_many(ranks.data(), n, more.data());
+      REQUIRE(more == drawn);
+    }
+    const double u = rng.uniform();
+    if (u < 0.15) {  // a drawn slot re-keyed on its own
+      const uint64_t s = drawn[rng.below(n)];
+      const double k = rng.uniform() < 0.5 ? want.key(s) + 0.5 : -1.0;
+      want.set(s, k, 1);
+      got.set(s, k, 1);
+    } else if (u < 0.25 || drain) {  // erases (merges, frees)
+      const uint64_t count = drain ? 1 + c.cap / 200 : 1 + rng.below(4);
+      for (uint64_t i = 0; i < count; ++i) {
+        const uint64_t s = rng.below(c.cap);
+        want.erase(s);
+        got.erase(s);
+      }
+    } else if (u < 0.35 || refill) {  // new slots (splits)
+      const uint64_t count = refill ? 1 + c.cap / 50 : 1 + rng.below(4);
+      for (uint64_t i = 0; i < count; ++i) {
+        const uint64_t s = rng.below(c.cap);
+        if (want.contains(s)) continue;
+        const double k = static_cast<double>(rng.below(c.distinct));
+        want.set(s, k, 2);
+        got.set(s, k, 2);
+      }
+    }
+    key.resize(n);
+    salt.resize(n);
+    for (uint64_t i = 0; i < n; ++i) {
+      key[i] = rng.uniform() < 0.1 && want.contains(drawn[i])
+                   ? want.key(drawn[i])
+                   : static_cast<double>(rng.below(c.distinct));
+      salt[i] = rng.uniform() < 0.9 ? 1 : 3;  // mostly the tag drawn
+    }
+    for (uint64_t i = 0; i < n; ++i) want.set(drawn[i], key[i], salt[i]);
+    got.set_many(drawn.data(), key.data(), salt.data(), n);
+    if (round % (c.rounds / 15) == 0 || round == c.rounds - 1) {
+      INFO("round " << round << " in a tree of " << want.size());
+      require_same_tree(got, want);
+    }
+  }
+  require_same_tree(got, want);
+}
+
+TEST_CASE(
     "RankTree::set_many: a duplicate ends at its last key, an empty "
     "batch and a NaN change nothing",
     "[samplers][structures]") {

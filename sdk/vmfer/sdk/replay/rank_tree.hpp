@@ -170,8 +170,16 @@ class RankTree {
   ///     nodes in the cache. A tree of fewer than kWarmFrom entries mostly
   ///     sits in the cache already, and is not warmed.
   ///
-  /// warm() only reads the tree, so the result is that of the same
-  /// removals and insertions done one by one, whatever their grouping.
+  ///  3. Before them, the removals of slots that select_many() drew since
+  ///     the tree last changed shape start at the leaf where it found them
+  ///     (remove_hinted()): the entry is checked to be in that leaf, the
+  ///     path's counts are decremented, and no inner node is searched. A
+  ///     removal whose entry is no longer there, or that would leave its
+  ///     leaf a quarter full or less (a merge or a free), takes the descent.
+  ///
+  /// warm() only reads the tree, and a removal from the leaf does what the
+  /// descent's removal does, so the result is that of the same removals and
+  /// insertions done one by one, whatever their grouping and hints.
   void set_many(const std::uint64_t *slots, const double *keys,
                 const std::uint64_t *salts, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -204,8 +212,10 @@ class RankTree {
       if (t.was_in) removals_.push_back(t.before);
       insertions_.push_back(now);
     }
-    // 2. The tree.
+    // 2. The tree: the removals that select_many() located, then the
+    // others, then the insertions.
     const bool warmed = size() >= kWarmFrom;
+    remove_hinted(warmed);
     apply(removals_, false, warmed);
     apply(insertions_, true, warmed);
   }
@@ -234,12 +244,28 @@ class RankTree {
   /// at a time, and each level's nodes are requested before the first of
   /// them is read (as set_many's warm()). Every rank must be in 1 ..
   /// size().
+  ///
+  /// It also remembers where it found each slot (the leaf, the position and
+  /// the path from the root), for the next set_many(): a sampler re-keys
+  /// the slots it has just drawn, and their removals then start at the
+  /// leaf instead of a descent by key (see set_many). The memory is a cache
+  /// only: whatever happens to the tree in between, set_many() uses it
+  /// only where it still holds, so results never depend on it.
   void select_many(const std::uint64_t *ranks, std::size_t n,
                    std::uint64_t *out) const {
+    // Hints from before a change of the tree's shape, or too many of them
+    // (draws without re-keys), are dropped.
+    const bool hints = height_ <= kHintLevels && n <= kHintCap;
+    if (hints_shape_ != shape() || hints_.size() + n > kHintCap) {
+      hints_.clear();
+      hints_shape_ = shape();
+    }
+    if (hints) hints_.resize(hints_.size() + n);
     for (std::size_t g = 0; g < n; g += kGroup) {
       const std::size_t m = std::min(kGroup, n - g);
       std::uint32_t node[kGroup];
       std::uint64_t r[kGroup];
+      Hint *h = hints ? &hints_[hints_.size() - n + g] : nullptr;
       for (std::size_t j = 0; j < m; ++j) {
         node[j] = root_;
         r[j] = ranks[g + j];
@@ -252,13 +278,24 @@ class RankTree {
           const Inner &in = inners_[node[j]];
           std::uint32_t i = 0;
           while (r[j] > in.count[i]) r[j] -= in.count[i++];
+          if (h) {
+            h[j].node[level] = node[j];
+            h[j].child[level] = i;
+          }
           node[j] = in.child[i];
         }
       }
       for (std::size_t j = 0; j < m; ++j)
         prefetch(&leaves_[node[j]].tag[r[j] - 1], sizeof(std::uint64_t));
-      for (std::size_t j = 0; j < m; ++j)
-        out[g + j] = leaves_[node[j]].tag[r[j] - 1] & 0xffffffffULL;
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::uint64_t tag = leaves_[node[j]].tag[r[j] - 1];
+        out[g + j] = tag & 0xffffffffULL;
+        if (h) {
+          h[j].tag = tag;
+          h[j].leaf = node[j];
+          h[j].pos = static_cast<std::uint32_t>(r[j] - 1);
+        }
+      }
     }
   }
 
@@ -288,6 +325,10 @@ class RankTree {
   // set_many warms groups from this many entries in the tree on (below,
   // where the tree is a few MB, warming cost more than it saved).
   static constexpr std::uint64_t kWarmFrom = std::uint64_t(1) << 17;
+  // select_many's hints: paths of up to kHintLevels inner levels (a deeper
+  // tree records none; 1e6 slots take 3), at most kHintCap of them kept.
+  static constexpr std::uint32_t kHintLevels = 8;
+  static constexpr std::size_t kHintCap = 1u << 16;
   // Capacity from which the node pools ask for huge pages (the leaves then
   // fill more than one 2 MB chunk).
   static constexpr std::uint64_t kHugeFrom = std::uint64_t(1) << 17;
@@ -317,6 +358,11 @@ class RankTree {
     std::uint32_t right_count = 0;
     double sep_key = 0.0;
     std::uint64_t sep_tag = 0;
+  };
+  struct Hint {  // select_many: where it found an entry
+    std::uint64_t tag;
+    std::uint32_t leaf, pos;  // the leaf and the position in it
+    std::uint32_t node[kHintLevels], child[kHintLevels];  // the path
   };
   struct Touched {  // set_many: a slot and its entry before the batch
     std::uint64_t slot;
@@ -349,6 +395,7 @@ class RankTree {
         const std::uint32_t i = free_.back();
         free_.pop_back();
         (*this)[i].n = 0;
+        ++changes_;
         return i;
       }
       if (made_ % kPerChunk == 0) {
@@ -360,9 +407,16 @@ class RankTree {
         chunks_.emplace_back(static_cast<Node *>(p));
       }
       new (&(*this)[made_]) Node;
+      ++changes_;
       return made_++;
     }
-    void release(std::uint32_t i) { free_.push_back(i); }
+    void release(std::uint32_t i) {
+      free_.push_back(i);
+      ++changes_;
+    }
+    /// Nodes made or released so far: unchanged, no node has been split,
+    /// merged, freed or added, so every path from the root is as it was.
+    std::uint64_t changes() const { return changes_; }
 
    private:
     struct Free {
@@ -371,6 +425,7 @@ class RankTree {
     std::vector<std::unique_ptr<Node, Free>> chunks_;
     std::vector<std::uint32_t> free_;
     std::uint32_t made_ = 0;  // nodes ever made (the next fresh index)
+    std::uint64_t changes_ = 0;
     bool huge_;
   };
 
@@ -478,6 +533,98 @@ class RankTree {
         }
       }
     }
+  }
+
+  // The count of node changes (Pool::changes): equal, the paths are too.
+  std::uint64_t shape() const { return leaves_.changes() + inners_.changes(); }
+
+  // set_many: the removals in removals_ whose entry select_many() found
+  // since the last change of shape, from their leaf (remove_at); the
+  // others stay in removals_, in order. In groups of kGroup, warmed: the
+  // leaf's first line, the entry's lines and the path's counts are
+  // requested for the whole group, then the rest of each leaf that the
+  // removal shifts.
+  void remove_hinted(bool warmed) {
+    if (hints_.empty() || hints_shape_ != shape() || removals_.empty()) {
+      hints_.clear();
+      return;
+    }
+    // tag -> hint, open addressing over at least twice the hints.
+    std::size_t size = 16;
+    while (size < 2 * hints_.size()) size *= 2;
+    const std::size_t mask = size - 1;
+    hint_of_.assign(size, kNil);
+    auto bucket = [mask](std::uint64_t tag) {
+      return static_cast<std::size_t>(
+                 (tag ^ (tag >> 29)) * 0x9e3779b97f4a7c15ULL >> 40) &
+             mask;
+    };
+    for (std::uint32_t i = 0; i < hints_.size(); ++i) {
+      std::size_t b = bucket(hints_[i].tag);
+      while (hint_of_[b] != kNil && hints_[hint_of_[b]].tag != hints_[i].tag)
+        b = (b + 1) & mask;
+      if (hint_of_[b] == kNil) hint_of_[b] = i;
+    }
+    auto find = [&](const Entry &e) -> const Hint * {
+      for (std::size_t b = bucket(e.tag);; b = (b + 1) & mask) {
+        if (hint_of_[b] == kNil) return nullptr;
+        if (hints_[hint_of_[b]].tag == e.tag) return &hints_[hint_of_[b]];
+      }
+    };
+    std::size_t kept = 0;
+    for (std::size_t g = 0; g < removals_.size(); g += kGroup) {
+      const std::size_t m = std::min(kGroup, removals_.size() - g);
+      const Hint *h[kGroup];
+      for (std::size_t j = 0; j < m; ++j) {
+        h[j] = find(removals_[g + j]);
+        if (!h[j] || !warmed) continue;
+        const Leaf &l = leaves_[h[j]->leaf];
+        prefetch_line(reinterpret_cast<const char *>(&l));
+        prefetch_line(reinterpret_cast<const char *>(&l.key[h[j]->pos]));
+        prefetch_line(reinterpret_cast<const char *>(&l.tag[h[j]->pos]));
+        for (std::uint32_t level = 0; level < height_; ++level)
+          prefetch_line(reinterpret_cast<const char *>(
+              &inners_[h[j]->node[level]].count[h[j]->child[level]]));
+      }
+      if (warmed)
+        for (std::size_t j = 0; j < m; ++j) {
+          if (!h[j]) continue;
+          const Leaf &l = leaves_[h[j]->leaf];
+          if (h[j]->pos >= l.n) continue;
+          const std::size_t shifted = l.n - h[j]->pos;
+          prefetch(&l.key[h[j]->pos], shifted * sizeof(double));
+          prefetch(&l.tag[h[j]->pos], shifted * sizeof(std::uint64_t));
+        }
+      for (std::size_t j = 0; j < m; ++j)
+        if (!(h[j] && remove_at(*h[j], removals_[g + j])))
+          removals_[kept++] = removals_[g + j];
+    }
+    removals_.resize(kept);
+    hints_.clear();
+  }
+
+  // Removes e through hint h (from an unchanged shape) as erase() would,
+  // when e is in h's leaf and leaving it would keep the leaf more than a
+  // quarter full (so that erase() would merge and free nothing): the leaf's
+  // entries after it shift down, and the counts on h's path, which is the
+  // leaf's, fall by one. Returns false, changing nothing, otherwise.
+  bool remove_at(const Hint &h, const Entry &e) {
+    Leaf &l = leaves_[h.leaf];
+    std::uint32_t pos = h.pos;
+    if (!(pos < l.n && l.tag[pos] == e.tag)) {  // moved within the leaf
+      pos = position(l, e);
+      if (!(pos < l.n && l.tag[pos] == e.tag)) return false;  // or out
+    }
+    if (height_ > 0 && l.n <= kLeafCap / 4) return false;
+    for (std::uint32_t j = pos + 1; j < l.n; ++j) {
+      l.key[j - 1] = l.key[j];
+      l.tag[j - 1] = l.tag[j];
+    }
+    --l.n;
+    for (std::uint32_t level = 0; level < height_; ++level)
+      --inners_[h.node[level]].count[h.child[level]];
+    --total_;
+    return true;
   }
 
   // Inserts e (not in the tree); a level is added when the root splits.
@@ -642,6 +789,12 @@ class RankTree {
   // allocate nothing).
   std::vector<Touched> touched_;
   std::vector<Entry> removals_, insertions_;
+  // select_many's hints for the next set_many, taken at shape hints_shape_
+  // (a cache: mutable, as select_many is a read of the tree), and set_many's
+  // table from an entry's tag to its hint.
+  mutable std::vector<Hint> hints_;
+  mutable std::uint64_t hints_shape_ = 0;
+  std::vector<std::uint32_t> hint_of_;
 };
 
 /// C(r) = sum_{j=1..r} j^-alpha for r = 1 .. capacity, and exact draws of a
