@@ -23,175 +23,18 @@
 #include <string>
 #include <vector>
 
-#include "check.hpp"
-#include "config.hpp"
-#include "errors.hpp"
-#include "guard.hpp"
-#include "loader.hpp"
-#include "params.hpp"
-#include "render.hpp"
-#include "report.hpp"
-#include "sweep.hpp"
-#include "text.hpp"
-#include "trainer.hpp"
+#include "check/check.hpp"
+#include "core/catalog.hpp"
+#include "core/errors.hpp"
+#include "core/guard.hpp"
+#include "core/loader.hpp"
+#include "core/text.hpp"
+#include "render/render.hpp"
+#include "report/report.hpp"
+#include "sweep/sweep.hpp"
+#include "train/trainer.hpp"
 
 using namespace vmfer::host;
-
-namespace {
-
-void print_refusals(const PluginSet &plugins) {
-  for (const auto &r : plugins.refusals())
-    std::fprintf(stderr, "vmfer: refused %s\n", r.c_str());
-}
-
-int cmd_train(const std::optional<std::string> &config_path,
-              const std::vector<std::string> &sets, const std::string &out,
-              const std::string &resume_dir) {
-  // Before the plugins are loaded, until after they are unloaded.
-  const InterruptScope signals;
-  if (!resume_dir.empty()) {
-    if (!out.empty())
-      throw ConfigError(
-          "--out and --resume: a resumed run stays in its folder");
-    // The run's own config.toml, unless another file is given (it must
-    // resolve to the same configuration).
-    const std::string path =
-        config_path
-            ? *config_path
-            : (std::filesystem::path(resume_dir) / "config.toml").string();
-    const Document doc = load_document(path, sets);
-    PluginSet plugins;
-    plugins.discover(plugin_paths(doc));
-    print_refusals(plugins);
-    check_resumable(resume_dir, plugins);
-    return resume(resolve(doc, plugins), resume_dir, plugins.refusals(),
-                  &plugins);
-  }
-  const Document doc = load_document(config_path, sets);
-  PluginSet plugins;
-  plugins.discover(plugin_paths(doc));
-  print_refusals(plugins);
-  const Config config = resolve(doc, plugins);
-  return train(config, run_folder(config, out), plugins.refusals());
-}
-
-/// Folders stand for the *.so files in them (sorted).
-std::vector<std::string> expand_libraries(const std::vector<std::string> &in) {
-  std::vector<std::string> out;
-  for (const auto &p : in) {
-    std::error_code ec;
-    if (!std::filesystem::is_directory(p, ec)) {
-      out.push_back(p);
-      continue;
-    }
-    std::vector<std::string> files;
-    for (const auto &e : std::filesystem::directory_iterator(p, ec))
-      if (e.path().extension() == ".so") files.push_back(e.path().string());
-    std::sort(files.begin(), files.end());
-    out.insert(out.end(), files.begin(), files.end());
-  }
-  return out;
-}
-
-/// "a, b" of a descriptor's id list, "" when empty.
-std::string feature_list(const char *const *ids, uint32_t count) {
-  std::string out;
-  for (uint32_t i = 0; i < count; ++i)
-    out += (i ? ", " : "") + std::string(ids[i]);
-  return out;
-}
-
-int cmd_plugins(const std::vector<std::string> &paths) {
-  PluginSet plugins;
-  plugins.discover(paths);
-  print_refusals(plugins);
-  for (Kind kind : {Kind::Env, Kind::Algorithm, Kind::Sampler})
-    for (const Plugin *p : plugins.of_kind(kind)) {
-      std::printf("%-10s %-20s %-8s %s\n", kind_name(kind), p->id.c_str(),
-                  p->desc->version, p->library->path.c_str());
-      const std::string offers =
-          feature_list(p->desc->offers, p->desc->offer_count);
-      const std::string needs =
-          feature_list(p->desc->needs, p->desc->need_count);
-      if (!offers.empty()) std::printf("%-31s offers %s\n", "", offers.c_str());
-      if (!needs.empty()) std::printf("%-31s needs  %s\n", "", needs.c_str());
-    }
-  // Where plugins come from, in the order they are searched.
-  const std::string user = PluginSet::user_dir();
-  std::error_code ec;
-  std::printf("\nfolders: %s (built in)", PluginSet::builtin_dir().c_str());
-  if (!user.empty())
-    std::printf(", %s (per user%s)", user.c_str(),
-                std::filesystem::is_directory(user, ec) ? "" : ", absent");
-  std::printf(", then plugin_paths, --path and VMFER_PLUGIN_PATH\n");
-  return 0;
-}
-
-void print_params(const vmfer_param_desc_t *params, uint32_t count) {
-  if (count == 0) {
-    std::printf("  no parameters\n");
-    return;
-  }
-  // Columns as wide as their longest entry.
-  std::size_t wn = 9, wt = 4, wd = 7;  // "parameter", "type", "default"
-  for (uint32_t i = 0; i < count; ++i) {
-    wn = std::max(wn, std::strlen(params[i].name));
-    wt = std::max(wt, describe_type(params[i]).size());
-    wd = std::max(wd, describe_default(params[i]).size());
-  }
-  const auto row = [&](const std::string &n, const std::string &t,
-                       const std::string &d, const char *doc) {
-    std::printf("  %-*s  %-*s  %-*s  %s\n", int(wn), n.c_str(), int(wt),
-                t.c_str(), int(wd), d.c_str(), doc);
-  };
-  row("parameter", "type", "default", "doc");
-  for (uint32_t i = 0; i < count; ++i)
-    row(params[i].name, describe_type(params[i]), describe_default(params[i]),
-        params[i].doc);
-}
-
-int cmd_describe(const std::string &id, const std::vector<std::string> &paths) {
-  // The host's own tables.
-  for (const auto &[name, schema] :
-       {std::pair<const char *, const std::vector<vmfer_param_desc_t> *>{
-            "run", &run_schema()},
-        {"replay", &replay_schema()}}) {
-    if (id != name) continue;
-    std::printf("host table [%s]\n\n", name);
-    print_params(schema->data(), uint32_t(schema->size()));
-    std::printf(
-        "\nThese defaults apply to every configuration, the built-in one "
-        "included;\nthe built-in default (vmfer train without CONFIG) sets "
-        "only the plugins:\nenv = pendulum, algorithm = td3, critic_sampler = "
-        "uniform,\nactor_sampler = vmf-uncertainty (configs/default.toml).\n");
-    return 0;
-  }
-  PluginSet plugins;
-  plugins.discover(paths);
-  print_refusals(plugins);
-  const Plugin *found = nullptr;
-  std::vector<std::string> all = {"run", "replay"};
-  for (const auto &p : plugins.plugins()) {
-    all.push_back(p.id);
-    if (p.id == id) found = &p;
-  }
-  if (!found)
-    throw ConfigError("no plugin '" + id + "'" + did_you_mean(id, all) +
-                      "; available: " + join(all, ", "));
-  const vmfer_plugin_desc_t *d = found->desc;
-  std::printf("%s %s (%s) %s\n  %s\n  library: %s\n\n", kind_name(found->kind),
-              d->id, d->name, d->version, d->description,
-              found->library->path.c_str());
-  const std::string offers = feature_list(d->offers, d->offer_count);
-  const std::string needs = feature_list(d->needs, d->need_count);
-  std::printf("  offers: %s\n  needs:  %s\n\n",
-              offers.empty() ? "nothing" : offers.c_str(),
-              needs.empty() ? "nothing" : needs.c_str());
-  print_params(d->params, d->param_count);
-  return 0;
-}
-
-}  // namespace
 
 int main(int argc, char **argv) {
   // The loader's probe process (loader.hpp): not a user command.
@@ -314,18 +157,26 @@ int main(int argc, char **argv) {
 
   try {
     if (*train_cmd)
-      return cmd_train(config_path.empty()
-                           ? std::nullopt
-                           : std::optional<std::string>(config_path),
-                       sets, out, resume_dir);
-    if (*plugins_cmd) return cmd_plugins(paths);
-    if (*describe_cmd) return cmd_describe(describe_id, paths);
+      return train_command(config_path.empty()
+                               ? std::nullopt
+                               : std::optional<std::string>(config_path),
+                           sets, out, resume_dir);
+    if (*plugins_cmd) return plugins_command(paths);
+    if (*describe_cmd) return describe_command(describe_id, paths);
     if (*report_cmd) return report_command(report_opt);
-    if (*sweep_cmd) return sweep_command(sweep_opt);
+    if (*sweep_cmd) {
+      // The sweep ends with `vmfer report` of its finished runs.
+      sweep_opt.report = [](const std::vector<std::string> &runs,
+                            const std::string &report_out) {
+        ReportOptions ro;
+        ro.inputs = runs;
+        ro.out = report_out;
+        return report_command(ro);
+      };
+      return sweep_command(sweep_opt);
+    }
     if (*render_cmd) return render_command(render_opt);
-    if (*check_cmd)
-      return check_libraries(expand_libraries(check_libs), check_timeout,
-                             check_json);
+    if (*check_cmd) return check_command(check_libs, check_timeout, check_json);
   } catch (const ConfigError &e) {
     std::fprintf(stderr, "vmfer: error: %s\n", e.what());
     return 2;

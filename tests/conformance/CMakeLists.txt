@@ -1,5 +1,5 @@
 # `vmfer check` on every built-in plugin library: the ABI contract suite
-# (tests run in a child process per library; see host/check.cpp).
+# (tests run in a child process per library; see host/check/check.cpp).
 get_property(builtin GLOBAL PROPERTY VMFER_BUILTIN_PLUGINS)
 foreach(plugin ${builtin})
   add_test(NAME "conformance: ${plugin}"

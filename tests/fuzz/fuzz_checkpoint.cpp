@@ -9,8 +9,8 @@
 
 #include <toml++/toml.h>
 
-#include "checkpoint.hpp"
-#include "errors.hpp"
+#include "core/checkpoint.hpp"
+#include "core/errors.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   static const std::string path =

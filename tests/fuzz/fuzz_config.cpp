@@ -5,8 +5,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "config.hpp"
-#include "errors.hpp"
+#include "core/config.hpp"
+#include "core/errors.hpp"
 #include "fuzz_plugins.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {

@@ -9,7 +9,7 @@
 
 #include <vmfer/vmfer.h>
 
-#include "loader.hpp"
+#include "core/loader.hpp"
 
 namespace {
 

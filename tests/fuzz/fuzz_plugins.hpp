@@ -5,7 +5,7 @@
 
 #include <cstdlib>
 
-#include "loader.hpp"
+#include "core/loader.hpp"
 
 namespace vmfer::fuzz {
 

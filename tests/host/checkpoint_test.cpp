@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "../support/process.hpp"
-#include "checkpoint.hpp"
+#include "core/checkpoint.hpp"
 
 using vmfer::test::Result;
 using vmfer::test::run;

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <set>
 
-#include "errors.hpp"
-#include "instances.hpp"
-#include "params.hpp"
-#include "replay.hpp"
-#include "seeds.hpp"
-#include "text.hpp"
+#include "core/errors.hpp"
+#include "core/instances.hpp"
+#include "core/params.hpp"
+#include "core/seeds.hpp"
+#include "core/text.hpp"
+#include "train/replay.hpp"
 
 using namespace vmfer::host;
 

@@ -21,7 +21,7 @@
 #include "../support/csv.hpp"
 #include "../support/process.hpp"
 #include "../support/webp.hpp"
-#include "render.hpp"
+#include "render/render.hpp"
 
 using vmfer::test::Result;
 using vmfer::test::run;
