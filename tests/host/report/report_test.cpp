@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "../support/process.hpp"
+#include "../../support/process.hpp"
 #include "report/report_svg.hpp"
 
 using vmfer::test::Result;

@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "../support/process.hpp"
+#include "../../support/process.hpp"
 
 namespace vmfer::test::sweep {
 

@@ -22,7 +22,7 @@
 #include <thread>
 #include <vector>
 
-#include "../support/process.hpp"
+#include "../../support/process.hpp"
 #include "core/checkpoint.hpp"
 
 using vmfer::test::Result;

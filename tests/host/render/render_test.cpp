@@ -18,9 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "../support/csv.hpp"
-#include "../support/process.hpp"
-#include "../support/webp.hpp"
+#include "../../support/csv.hpp"
+#include "../../support/process.hpp"
+#include "../../support/webp.hpp"
 #include "render/render.hpp"
 
 using vmfer::test::Result;

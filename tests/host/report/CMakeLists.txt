@@ -1,0 +1,10 @@
+# report_test checks every SVG with python3's XML parser; the interpreter
+# itself, not a launcher script (a pyenv shim costs a second per call).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+execute_process(COMMAND "${Python3_EXECUTABLE}" -c "import sys; print(sys.executable)"
+  OUTPUT_VARIABLE VMFER_PYTHON OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0 OR NOT EXISTS "${VMFER_PYTHON}")
+  set(VMFER_PYTHON "${Python3_EXECUTABLE}")
+endif()
+vmfer_add_test(report_test SOURCES report_test.cpp LIBRARIES vmfer_host NEEDS_HOST)
+target_compile_definitions(report_test PRIVATE VMFER_PYTHON="${VMFER_PYTHON}")
