@@ -72,19 +72,31 @@ vmfer_host_part(check USES core SOURCES
   check/check.cpp)
 
 vmfer_host_part(report USES core SOURCES
+  report/robust.cpp
   report/report.cpp
-  report/report_runs.cpp
-  report/report_svg.cpp)
+  report/runs.cpp
+  report/groups.cpp
+  report/statistics.cpp
+  report/tables.cpp
+  report/figures.cpp
+  report/svg.cpp
+  report/format.cpp)
 
 vmfer_host_part(sweep USES core SOURCES
   sweep/sweep.cpp
-  sweep/sweep_file.cpp
-  sweep/sweep_exec.cpp)
+  sweep/file.cpp
+  sweep/run_folder.cpp
+  sweep/plan.cpp
+  sweep/scheduler.cpp
+  sweep/children.cpp
+  sweep/progress.cpp
+  sweep/summary.cpp
+  sweep/launcher.cpp)
 # `vmfer sweep` under mpirun/srun (VMFER_HAVE_MPI, top-level CMakeLists.txt).
 # Linking MPI initialises nothing: only a sweep started by a launcher calls
 # MPI_Init.
 if(VMFER_HAVE_MPI)
-  target_sources(vmfer_host_sweep PRIVATE sweep/sweep_mpi.cpp)
+  target_sources(vmfer_host_sweep PRIVATE sweep/mpi.cpp)
   target_link_libraries(vmfer_host_sweep PRIVATE MPI::MPI_CXX)
   target_compile_definitions(vmfer_host_sweep PRIVATE VMFER_HAVE_MPI=1)
 endif()

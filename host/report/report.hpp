@@ -1,4 +1,26 @@
-// `vmfer report`: turns run folders into the paper's table and figures.
+// report/: `vmfer report`, which turns run folders into the paper's table
+// and figures.
+//
+// What it owns, by file:
+//   report.hpp/.cpp      the command: options, the steps in order, stdout
+//   runs.hpp/.cpp        reading run folders: finding them, config.toml,
+//                        their state (status.toml, log.txt), eval.csv and
+//                        train.csv, the shooting task's action log
+//   groups.hpp/.cpp      the model: runs pooled into tasks and variants,
+//                        each run's final performance, the runs left out
+//   statistics.hpp/.cpp  mean and sd over seeds, the improvement over the
+//                        baseline and its bootstrap, averages over tasks,
+//                        mean curves
+//   robust.hpp/.cpp      aggregate statistics for few seeds (IQM,
+//                        probability of improvement, performance profiles)
+//   tables.cpp           the tables: stdout, report.md, report.csv (a new
+//                        column goes here)
+//   figures.cpp          the SVG figures of each task, their colours
+//   svg.hpp/.cpp         the SVG writer: line charts, the action chart
+//   format.hpp/.cpp      numbers and names as the tables and files write them
+//
+// It may include core/ and itself only (the build gives it no other part of
+// host/); `vmfer sweep` gets this command from main.cpp, never by include.
 #pragma once
 
 #include <string>

@@ -8,3 +8,6 @@ if(NOT rc EQUAL 0 OR NOT EXISTS "${VMFER_PYTHON}")
 endif()
 vmfer_add_test(report_test SOURCES report_test.cpp LIBRARIES vmfer_host NEEDS_HOST)
 target_compile_definitions(report_test PRIVATE VMFER_PYTHON="${VMFER_PYTHON}")
+# The aggregate statistics (IQM, probability of improvement, performance
+# profiles, stratified bootstrap) against hand-computed values.
+vmfer_add_test(report_robust_test SOURCES robust_test.cpp LIBRARIES vmfer_host)

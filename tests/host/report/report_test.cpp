@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "../../support/process.hpp"
-#include "report/report_svg.hpp"
+#include "report/svg.hpp"
 
 using vmfer::test::Result;
 using vmfer::test::run;

@@ -1,4 +1,4 @@
-#include "report/report_runs.hpp"
+#include "report/runs.hpp"
 
 #include <algorithm>
 #include <cerrno>

@@ -1,4 +1,4 @@
-#include "report/report_svg.hpp"
+#include "report/svg.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -205,6 +205,178 @@ double legend_width(const std::vector<LegendEntry> &legend) {
   return w;
 }
 
+/// A plot area: the ranges of its axes and where they are drawn.
+struct Frame {
+  Range xr, yr;
+  double x0, y0, x1, y1;
+  double X(double v) const { return xr.map(v, x0, x1); }
+  double Y(double v) const { return yr.map(v, y1, y0); }
+};
+
+/// The data extent of a panel (lines and bands); x starts at 0 for
+/// non-negative steps, y is padded by 4% or widened to the fixed range.
+/// False when the panel has no finite point (the extent is then [0, 1]^2).
+bool panel_extent(const Panel &panel, double &xmin, double &xmax, double &ymin,
+                  double &ymax) {
+  xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
+  for (const Series &s : panel.series)
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      xmin = std::min(xmin, s.x[i]);
+      xmax = std::max(xmax, s.x[i]);
+      for (double v : {s.y[i], i < s.lo.size() ? s.lo[i] : s.y[i],
+                       i < s.hi.size() ? s.hi[i] : s.y[i]})
+        if (std::isfinite(v)) {
+          ymin = std::min(ymin, v);
+          ymax = std::max(ymax, v);
+        }
+    }
+  const bool empty = !std::isfinite(xmin);
+  if (empty) xmin = 0, xmax = 1, ymin = 0, ymax = 1;
+  if (xmin >= 0) xmin = 0;  // steps: the axis starts at 0
+  if (panel.fixed_y) {
+    ymin = std::min(ymin, panel.y_min);
+    ymax = std::max(ymax, panel.y_max);
+  } else if (!empty) {
+    const double pad = (ymax - ymin) * 0.04;
+    ymin -= pad;
+    ymax += pad;
+  }
+  return !empty;
+}
+
+/// A series' band: one closed path per stretch of finite points.
+void draw_band(Doc &doc, const Frame &f, const Series &s) {
+  if (s.lo.size() != s.x.size() || s.hi.size() != s.x.size()) return;
+  auto ok = [&](std::size_t k) {
+    return std::isfinite(s.x[k]) && std::isfinite(s.lo[k]) &&
+           std::isfinite(s.hi[k]);
+  };
+  std::string d;
+  std::size_t i = 0;
+  while (i < s.x.size()) {
+    if (!ok(i)) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < s.x.size() && ok(j)) ++j;
+    for (std::size_t k = i; k < j; ++k)
+      d += (k == i ? "M" : "L") + num(f.X(s.x[k])) + " " + num(f.Y(s.hi[k])) +
+           " ";
+    for (std::size_t k = j; k-- > i;)
+      d += "L" + num(f.X(s.x[k])) + " " + num(f.Y(s.lo[k])) + " ";
+    d += "Z ";
+    i = j;
+  }
+  if (d.empty()) return;
+  d.pop_back();
+  doc.add("<path class=\"band\" d=\"" + d + "\" fill=\"" + escape(s.color) +
+          "\" fill-opacity=\"0.18\" stroke=\"none\"/>");
+}
+
+/// A series' line (NaN lifts the pen); a lone point gets a marker.
+void draw_curve(Doc &doc, const Frame &f, const Series &s) {
+  std::string d;
+  bool pen = false;
+  std::size_t points = 0;
+  double px = 0, py = 0;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+      pen = false;
+      continue;
+    }
+    px = f.X(s.x[i]);
+    py = f.Y(s.y[i]);
+    d += (pen ? "L" : "M") + num(px) + " " + num(py) + " ";
+    pen = true;
+    ++points;
+  }
+  if (points == 0) return;
+  d.pop_back();
+  doc.add("<path class=\"curve\" d=\"" + d + "\" fill=\"none\" " +
+          stroke(s.color, s.dashed) + "/>");
+  if (points == 1)
+    doc.add("<circle class=\"marker\" cx=\"" + num(px) + "\" cy=\"" + num(py) +
+            "\" r=\"3\" fill=\"" + escape(s.color) + "\"/>");
+}
+
+/// One panel of a line chart, its top left corner at (ox, oy).
+void draw_panel(Doc &doc, const Panel &panel, double ox, double oy, double pw,
+                double ph) {
+  const double x0 = ox + 78, x1 = ox + pw - 18, y0 = oy + 24, y1 = oy + ph - 56;
+  doc.text((x0 + x1) / 2, oy + 14, panel.title,
+           std::string(kMiddle) + " font-weight=\"bold\"", 13);
+  double xmin, xmax, ymin, ymax;
+  const bool data = panel_extent(panel, xmin, xmax, ymin, ymax);
+  const Frame f{
+      make_range(xmin, xmax, 5), make_range(ymin, ymax, 5), x0, y0, x1, y1};
+  draw_axes(doc, f.xr, f.yr, x0, y0, x1, y1, panel.x_label, panel.y_label,
+            ox + 16);
+  if (!data) {
+    doc.text((x0 + x1) / 2, (y0 + y1) / 2, "no data",
+             std::string(kMiddle) + " fill=\"#888\"", 13);
+    return;
+  }
+  // Bands first, then the lines over them.
+  for (const Series &s : panel.series) draw_band(doc, f, s);
+  for (const Series &s : panel.series) draw_curve(doc, f, s);
+}
+
+/// The training actions as dots, then each run's evaluation path with its
+/// start and end marked.
+void draw_action_paths(Doc &doc, const Frame &f,
+                       const std::vector<ActionPath> &paths) {
+  for (const ActionPath &p : paths)
+    for (const auto &[a, c] : p.dots)
+      if (std::isfinite(a) && std::isfinite(c))
+        doc.add("<circle class=\"train-action\" cx=\"" + num(f.X(a)) +
+                "\" cy=\"" + num(f.Y(c)) + "\" r=\"1.6\" fill=\"" +
+                escape(p.color) + "\" fill-opacity=\"0.25\"/>");
+  for (const ActionPath &p : paths) {
+    std::string d;
+    std::vector<std::pair<double, double>> pts;
+    for (const auto &[a, c] : p.path)
+      if (std::isfinite(a) && std::isfinite(c))
+        pts.emplace_back(f.X(a), f.Y(c));
+    if (pts.empty()) continue;
+    for (std::size_t i = 0; i < pts.size(); ++i)
+      d += (i ? "L" : "M") + num(pts[i].first) + " " + num(pts[i].second) + " ";
+    d.pop_back();
+    doc.add("<path class=\"action-path\" d=\"" + d + "\" fill=\"none\" " +
+            stroke(p.color, false) + "/>");
+    for (const auto &[x, y] : pts)
+      doc.add("<circle class=\"eval-action\" cx=\"" + num(x) + "\" cy=\"" +
+              num(y) + "\" r=\"2.2\" fill=\"" + escape(p.color) + "\"/>");
+    doc.add("<circle class=\"path-start\" cx=\"" + num(pts.front().first) +
+            "\" cy=\"" + num(pts.front().second) +
+            "\" r=\"4\" fill=\"white\" stroke=\"" + escape(p.color) +
+            "\" stroke-width=\"1.5\"/>");
+    doc.add("<circle class=\"path-end\" cx=\"" + num(pts.back().first) +
+            "\" cy=\"" + num(pts.back().second) + "\" r=\"4\" fill=\"" +
+            escape(p.color) + "\"/>");
+  }
+}
+
+/// Each target as a circled cross labelled with its coordinates.
+void draw_targets(Doc &doc, const Frame &f,
+                  const std::vector<std::pair<double, double>> &targets) {
+  for (const auto &[tx, ty] : targets) {
+    const double x = f.X(tx), y = f.Y(ty);
+    doc.add("<g class=\"target\">");
+    doc.add("<circle cx=\"" + num(x) + "\" cy=\"" + num(y) +
+            "\" r=\"8\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"/>");
+    doc.line(x - 12, y, x + 12, y, "stroke=\"black\" stroke-width=\"1.5\"");
+    doc.line(x, y - 12, x, y + 12, "stroke=\"black\" stroke-width=\"1.5\"");
+    doc.text(x + 11, y - 11,
+             "a* = (" + fmt("%g", tx) + ", " + fmt("%g", ty) + ")",
+             "font-weight=\"bold\" stroke=\"white\" stroke-width=\"3\" "
+             "paint-order=\"stroke\"",
+             12);
+    doc.add("</g>");
+  }
+}
+
 }  // namespace
 
 std::string escape(std::string_view text) {
@@ -307,103 +479,8 @@ std::string line_chart(const std::string &title, const std::string &note,
   const double height = top + ph + 14 + 20.0 * double(legend.size()) + 10;
   Doc doc(width, height);
   header(doc, title, lines);
-
-  for (std::size_t p = 0; p < panels.size(); ++p) {
-    const Panel &panel = panels[p];
-    const double ox = 10 + pw * double(p), oy = top;
-    const double x0 = ox + 78, x1 = ox + pw - 18, y0 = oy + 24,
-                 y1 = oy + ph - 56;
-    doc.text((x0 + x1) / 2, oy + 14, panel.title,
-             std::string(kMiddle) + " font-weight=\"bold\"", 13);
-
-    double xmin = INFINITY, xmax = -INFINITY, ymin = INFINITY, ymax = -INFINITY;
-    for (const Series &s : panel.series)
-      for (std::size_t i = 0; i < s.x.size(); ++i) {
-        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
-        xmin = std::min(xmin, s.x[i]);
-        xmax = std::max(xmax, s.x[i]);
-        for (double v : {s.y[i], i < s.lo.size() ? s.lo[i] : s.y[i],
-                         i < s.hi.size() ? s.hi[i] : s.y[i]})
-          if (std::isfinite(v)) {
-            ymin = std::min(ymin, v);
-            ymax = std::max(ymax, v);
-          }
-      }
-    const bool empty = !std::isfinite(xmin);
-    if (empty) xmin = 0, xmax = 1, ymin = 0, ymax = 1;
-    if (xmin >= 0) xmin = 0;  // steps: the axis starts at 0
-    if (panel.fixed_y) {
-      ymin = std::min(ymin, panel.y_min);
-      ymax = std::max(ymax, panel.y_max);
-    } else if (!empty) {
-      const double pad = (ymax - ymin) * 0.04;
-      ymin -= pad;
-      ymax += pad;
-    }
-    const Range xr = make_range(xmin, xmax, 5), yr = make_range(ymin, ymax, 5);
-    draw_axes(doc, xr, yr, x0, y0, x1, y1, panel.x_label, panel.y_label,
-              ox + 16);
-    if (empty) {
-      doc.text((x0 + x1) / 2, (y0 + y1) / 2, "no data",
-               std::string(kMiddle) + " fill=\"#888\"", 13);
-      continue;
-    }
-    auto X = [&](double v) { return xr.map(v, x0, x1); };
-    auto Y = [&](double v) { return yr.map(v, y1, y0); };
-    // Bands first, then the lines over them.
-    for (const Series &s : panel.series) {
-      if (s.lo.size() != s.x.size() || s.hi.size() != s.x.size()) continue;
-      std::string d;
-      std::size_t i = 0;
-      while (i < s.x.size()) {
-        auto ok = [&](std::size_t k) {
-          return std::isfinite(s.x[k]) && std::isfinite(s.lo[k]) &&
-                 std::isfinite(s.hi[k]);
-        };
-        if (!ok(i)) {
-          ++i;
-          continue;
-        }
-        std::size_t j = i;
-        while (j < s.x.size() && ok(j)) ++j;
-        for (std::size_t k = i; k < j; ++k)
-          d += (k == i ? "M" : "L") + num(X(s.x[k])) + " " + num(Y(s.hi[k])) +
-               " ";
-        for (std::size_t k = j; k-- > i;)
-          d += "L" + num(X(s.x[k])) + " " + num(Y(s.lo[k])) + " ";
-        d += "Z ";
-        i = j;
-      }
-      if (d.empty()) continue;
-      d.pop_back();
-      doc.add("<path class=\"band\" d=\"" + d + "\" fill=\"" + escape(s.color) +
-              "\" fill-opacity=\"0.18\" stroke=\"none\"/>");
-    }
-    for (const Series &s : panel.series) {
-      std::string d;
-      bool pen = false;
-      std::size_t points = 0;
-      double px = 0, py = 0;
-      for (std::size_t i = 0; i < s.x.size(); ++i) {
-        if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-          pen = false;
-          continue;
-        }
-        px = X(s.x[i]);
-        py = Y(s.y[i]);
-        d += (pen ? "L" : "M") + num(px) + " " + num(py) + " ";
-        pen = true;
-        ++points;
-      }
-      if (points == 0) continue;
-      d.pop_back();
-      doc.add("<path class=\"curve\" d=\"" + d + "\" fill=\"none\" " +
-              stroke(s.color, s.dashed) + "/>");
-      if (points == 1)
-        doc.add("<circle class=\"marker\" cx=\"" + num(px) + "\" cy=\"" +
-                num(py) + "\" r=\"3\" fill=\"" + escape(s.color) + "\"/>");
-    }
-  }
+  for (std::size_t p = 0; p < panels.size(); ++p)
+    draw_panel(doc, panels[p], 10 + pw * double(p), top, pw, ph);
   draw_legend(doc, legend, 30, top + ph + 14);
   return doc.str();
 }
@@ -427,55 +504,14 @@ std::string action_chart(const std::string &title, const std::string &note,
   const double b = std::isfinite(bound) && bound > 0 ? bound : 1;
   const Range r = make_range(-b, b, 4);
   draw_axes(doc, r, r, x0, y0, x1, y1, "action a0", "action a1", x0 - 56);
-  auto X = [&](double v) { return r.map(v, x0, x1); };
-  auto Y = [&](double v) { return r.map(v, y1, y0); };
+  const Frame f{r, r, x0, y0, x1, y1};
   // The action box [-b, b]^2.
-  doc.add("<rect class=\"action-box\" x=\"" + num(X(-b)) + "\" y=\"" +
-          num(Y(b)) + "\" width=\"" + num(X(b) - X(-b)) + "\" height=\"" +
-          num(Y(-b) - Y(b)) +
+  doc.add("<rect class=\"action-box\" x=\"" + num(f.X(-b)) + "\" y=\"" +
+          num(f.Y(b)) + "\" width=\"" + num(f.X(b) - f.X(-b)) + "\" height=\"" +
+          num(f.Y(-b) - f.Y(b)) +
           "\" fill=\"none\" stroke=\"#999\" stroke-dasharray=\"3 3\"/>");
-  for (const ActionPath &p : paths)
-    for (const auto &[a, c] : p.dots)
-      if (std::isfinite(a) && std::isfinite(c))
-        doc.add("<circle class=\"train-action\" cx=\"" + num(X(a)) +
-                "\" cy=\"" + num(Y(c)) + "\" r=\"1.6\" fill=\"" +
-                escape(p.color) + "\" fill-opacity=\"0.25\"/>");
-  for (const ActionPath &p : paths) {
-    std::string d;
-    std::vector<std::pair<double, double>> pts;
-    for (const auto &[a, c] : p.path)
-      if (std::isfinite(a) && std::isfinite(c)) pts.emplace_back(X(a), Y(c));
-    if (pts.empty()) continue;
-    for (std::size_t i = 0; i < pts.size(); ++i)
-      d += (i ? "L" : "M") + num(pts[i].first) + " " + num(pts[i].second) + " ";
-    d.pop_back();
-    doc.add("<path class=\"action-path\" d=\"" + d + "\" fill=\"none\" " +
-            stroke(p.color, false) + "/>");
-    for (const auto &[x, y] : pts)
-      doc.add("<circle class=\"eval-action\" cx=\"" + num(x) + "\" cy=\"" +
-              num(y) + "\" r=\"2.2\" fill=\"" + escape(p.color) + "\"/>");
-    doc.add("<circle class=\"path-start\" cx=\"" + num(pts.front().first) +
-            "\" cy=\"" + num(pts.front().second) +
-            "\" r=\"4\" fill=\"white\" stroke=\"" + escape(p.color) +
-            "\" stroke-width=\"1.5\"/>");
-    doc.add("<circle class=\"path-end\" cx=\"" + num(pts.back().first) +
-            "\" cy=\"" + num(pts.back().second) + "\" r=\"4\" fill=\"" +
-            escape(p.color) + "\"/>");
-  }
-  for (const auto &[tx, ty] : targets) {
-    const double x = X(tx), y = Y(ty);
-    doc.add("<g class=\"target\">");
-    doc.add("<circle cx=\"" + num(x) + "\" cy=\"" + num(y) +
-            "\" r=\"8\" fill=\"none\" stroke=\"black\" stroke-width=\"1.5\"/>");
-    doc.line(x - 12, y, x + 12, y, "stroke=\"black\" stroke-width=\"1.5\"");
-    doc.line(x, y - 12, x, y + 12, "stroke=\"black\" stroke-width=\"1.5\"");
-    doc.text(x + 11, y - 11,
-             "a* = (" + fmt("%g", tx) + ", " + fmt("%g", ty) + ")",
-             "font-weight=\"bold\" stroke=\"white\" stroke-width=\"3\" "
-             "paint-order=\"stroke\"",
-             12);
-    doc.add("</g>");
-  }
+  draw_action_paths(doc, f, paths);
+  draw_targets(doc, f, targets);
   double ly = y1 + 60;
   doc.add("<circle cx=\"44\" cy=\"" + num(ly - 4) +
           "\" r=\"4\" fill=\"white\" stroke=\"#333\" stroke-width=\"1.5\"/>");

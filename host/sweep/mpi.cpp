@@ -22,7 +22,7 @@
 #include <string>
 
 #include "core/errors.hpp"
-#include "sweep/sweep_internal.hpp"
+#include "sweep/mpi.hpp"
 
 namespace vmfer::host::sweep {
 

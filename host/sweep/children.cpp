@@ -1,4 +1,4 @@
-// Child processes of `vmfer sweep`, their logs, signals, the launcher.
+// Child processes of `vmfer sweep`, their logs, signals.
 #include <fcntl.h>
 #include <sched.h>
 #include <sys/prctl.h>
@@ -16,7 +16,7 @@
 #include <fstream>
 #include <thread>
 
-#include "sweep/sweep_internal.hpp"
+#include "sweep/children.hpp"
 
 namespace vmfer::host::sweep {
 
@@ -40,7 +40,8 @@ void write_all(int fd, const std::string &s) {
   }
 }
 
-/// An argument as a shell would need it.
+}  // namespace
+
 std::string shell_word(const std::string &s) {
   const bool plain = !s.empty() && s.find_first_not_of(
                                        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJ"
@@ -51,8 +52,6 @@ std::string shell_word(const std::string &s) {
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
 }
-
-}  // namespace
 
 std::string attempt_header(const Job &job, int rank) {
   char stamp[32];
@@ -205,34 +204,6 @@ unsigned available_cpus() {
   }
   const unsigned h = std::thread::hardware_concurrency();
   return h ? h : 1;
-}
-
-namespace {
-int env_int(const char *name) {
-  const char *v = std::getenv(name);
-  if (!v || !*v) return -1;
-  char *end = nullptr;
-  const long x = std::strtol(v, &end, 10);
-  return end && *end == '\0' && x >= 0 ? int(x) : -1;
-}
-}  // namespace
-
-bool under_launcher() {
-  for (const char *v :
-       {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
-    if (std::getenv(v)) return true;
-  return false;
-}
-
-int launcher_size() {
-  const int n = env_int("OMPI_COMM_WORLD_SIZE");
-  return n >= 0 ? n : env_int("PMI_SIZE");
-}
-
-int launcher_rank() {
-  for (const char *v : {"OMPI_COMM_WORLD_RANK", "PMIX_RANK", "PMI_RANK"})
-    if (const int r = env_int(v); r >= 0) return r;
-  return -1;
 }
 
 }  // namespace vmfer::host::sweep
