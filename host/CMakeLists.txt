@@ -73,6 +73,7 @@ vmfer_host_part(check USES core SOURCES
 
 vmfer_host_part(report USES core SOURCES
   report/robust.cpp
+  report/aggregate.cpp
   report/report.cpp
   report/runs.cpp
   report/groups.cpp

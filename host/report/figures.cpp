@@ -2,10 +2,13 @@
 // curves, the vMF diagnostics of train.csv (when some run logged them) and,
 // for the shooting task, the policy's actions in action space. A variant
 // has one colour in every figure.
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "core/errors.hpp"
 #include "report/format.hpp"
@@ -299,6 +302,64 @@ void actions_figure(Report &rep, Task &t) {
            bound, {targets.begin(), targets.end()}, paths, legend));
 }
 
+/// One performance profile per algorithm and critic sampler that has a
+/// variant besides its baseline: for every variant, the fraction of its
+/// runs (the tasks it has a usable baseline in, pooled) whose normalised
+/// score is above tau, over tau from the lowest to the highest score, with
+/// a 95% stratified bootstrap band.
+void profile_figures(Report &rep) {
+  std::map<std::pair<std::string, std::string>, std::vector<const Aggregate *>>
+      families;
+  for (const Aggregate &a : rep.aggregates)
+    families[{a.variant.algorithm, a.variant.critic}].push_back(&a);
+  for (const auto &[family, members] : families) {
+    if (members.size() < 2) continue;
+    double lo = INFINITY, hi = -INFINITY;
+    for (const Aggregate *a : members)
+      for (const auto &runs : a->normalised)
+        for (double x : runs) lo = std::min(lo, x), hi = std::max(hi, x);
+    if (!(hi > lo)) continue;
+    constexpr int kPoints = 101;
+    std::vector<double> taus;
+    for (int k = 0; k < kPoints; ++k)
+      taus.push_back(lo + (hi - lo) * k / (kPoints - 1));
+    svg::Panel panel;
+    panel.title = "runs above each normalised score";
+    panel.x_label = "normalised score \u03c4 (1 = the baseline's mean)";
+    panel.y_label = "fraction of runs with score > \u03c4";
+    panel.fixed_y = true, panel.y_min = 0, panel.y_max = 1;
+    std::vector<svg::LegendEntry> legend;
+    for (const Aggregate *a : members) {
+      svg::Series s;
+      s.label = a->variant.label() + " (" + std::to_string(a->runs) + " runs)";
+      s.color = rep.colors[a->variant];
+      s.dashed = a->variant.baseline();
+      s.x = taus;
+      const auto band = robust::profile_intervals(
+          a->normalised, taus, int(rep.opt.resamples),
+          text_seed("(profile)\n" + a->variant.label()));
+      for (const robust::Interval &i : band) {
+        s.y.push_back(i.point);
+        s.lo.push_back(i.lo);
+        s.hi.push_back(i.hi);
+      }
+      legend.push_back({s.label, s.color, s.dashed});
+      panel.series.push_back(std::move(s));
+    }
+    const std::string name =
+        unique_name(rep, "profile-" + file_part(family.first) + "-" +
+                             file_part(family.second));
+    save(rep, name,
+         svg::line_chart(
+             family.first + " / " + family.second + ": performance profile",
+             "scores normalised per task by the baseline's mean b: 1 + (score "
+             "\u2212 b) / |b|; band: 95% stratified bootstrap; dashed: "
+             "baseline",
+             {panel}, legend));
+    rep.profile_files.push_back(name);
+  }
+}
+
 }  // namespace
 
 void Report::write_figures() {
@@ -308,6 +369,7 @@ void Report::write_figures() {
     vmf_figure(*this, t);
     if (t.name == "shooting") actions_figure(*this, t);
   }
+  profile_figures(*this);
 }
 
 }  // namespace vmfer::host::report

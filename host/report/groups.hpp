@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "report/report.hpp"
+#include "report/robust.hpp"
 #include "report/runs.hpp"
 
 namespace vmfer::host::report {
@@ -59,6 +60,11 @@ struct Group {
   /// Mean wall-clock and CPU seconds per run (train.csv's last row; NaN
   /// when no run has them), and the CPU time over the baseline's.
   double wall = NAN, cpu = NAN, cost = NAN;
+  /// The interquartile mean of the runs' final performance and, against the
+  /// baseline, the probability that a run of this variant scores above a
+  /// run of the baseline, each with its 95% bootstrap interval
+  /// (aggregate.cpp; P is NaN for a baseline and without one).
+  robust::Interval iqm{NAN, NAN, NAN}, p_better{NAN, NAN, NAN};
 };
 
 struct Task {
@@ -66,6 +72,18 @@ struct Task {
   bool goal = false;
   std::vector<Group> groups;  ///< sorted by variant
   std::string curves_file, vmf_file, actions_file;
+};
+
+/// A variant over every task where it has a usable baseline, on
+/// baseline-normalised scores (1 + (score - b) / |b|, b the baseline's mean
+/// final performance on the task): their IQM, and P(run > baseline run)
+/// averaged over the tasks, with 95% stratified bootstrap intervals.
+struct Aggregate {
+  Variant variant;
+  std::vector<std::string> tasks;
+  std::size_t runs = 0;
+  robust::TaskScores normalised;  ///< per task in `tasks`, the runs
+  robust::Interval iqm{NAN, NAN, NAN}, p_better{NAN, NAN, NAN};
 };
 
 struct Excluded {
@@ -84,9 +102,11 @@ struct Report {
   const ReportOptions &opt;
   std::vector<Run> runs;
   std::vector<Task> tasks;
+  std::vector<Aggregate> aggregates;  ///< in variant order (aggregate())
   std::vector<Excluded> excluded;
   std::vector<std::string> warnings;
-  std::vector<std::string> figures;  ///< file names written, in order
+  std::vector<std::string> figures;        ///< file names written, in order
+  std::vector<std::string> profile_files;  ///< the performance profiles
   std::map<Variant, std::string> colors;
   std::set<std::string> used_names;
 
@@ -97,6 +117,9 @@ struct Report {
   void collect();
   /// The statistics of every group (statistics.cpp).
   void score();
+  /// The IQM and probability of improvement of every group, and the
+  /// aggregates over tasks (aggregate.cpp).
+  void aggregate();
   /// The SVG figures of every task (figures.cpp).
   void write_figures();
   /// The tables as markdown or as plain text (tables.cpp).

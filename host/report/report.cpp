@@ -10,6 +10,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <string>
 
 #include "core/errors.hpp"
 #include "report/groups.hpp"
@@ -23,10 +24,14 @@ int report_command(const ReportOptions &options) {
   if (opt.out.empty()) opt.out = "report";
   if (opt.last < 1) throw ConfigError("--last must be at least 1");
   if (opt.inputs.empty()) throw ConfigError("give at least one run folder");
+  if (opt.resamples < 100 || opt.resamples > 1000000)
+    throw ConfigError("--resamples must be 100 to 1000000, not " +
+                      std::to_string(opt.resamples));
 
   report::Report r(opt);
   r.collect();
   r.score();
+  r.aggregate();
 
   std::error_code ec;
   fs::create_directories(opt.out, ec);

@@ -13,6 +13,8 @@
 //                        mean curves
 //   robust.hpp/.cpp      aggregate statistics for few seeds (IQM,
 //                        probability of improvement, performance profiles)
+//   aggregate.cpp        those statistics of every group, and over tasks
+//                        on baseline-normalised scores
 //   tables.cpp           the tables: stdout, report.md, report.csv (a new
 //                        column goes here)
 //   figures.cpp          the SVG figures of each task, their colours
@@ -32,6 +34,7 @@ struct ReportOptions {
   std::vector<std::string> inputs;  ///< run folders, or folders holding them
   std::string out;                  ///< where report.md/.csv and SVGs go
   unsigned last = 5;                ///< evaluations averaged per run
+  unsigned resamples = 10000;       ///< bootstrap resamples of every interval
 };
 
 /// Writes the report and prints the table. Returns the exit code.

@@ -13,15 +13,16 @@
 // baseline's |mean| is at most 1% of the largest |mean| of the task.
 //
 // The spread over seeds is summarised by a percentile bootstrap of the
-// improvement: kResamples times, the variant's and the baseline's final
-// performances are each resampled with replacement (independently, as many
-// as each has) and the improvement of the two resampled means is computed;
-// the 2.5th and 97.5th percentiles give the 95% interval, and the share of
-// resamples where the variant's mean is above the baseline's is reported
-// beside it. Each group draws from its own generator, seeded from its task
-// and variant, so an interval does not change when other runs are added.
-// The average over tasks is bootstrapped from the same resamples (the mean
-// of the tasks' b-th resampled improvements), when every task in it has one.
+// improvement: --resamples times (10000 by default), the variant's and the
+// baseline's final performances are each resampled with replacement
+// (independently, as many as each has) and the improvement of the two resampled
+// means is computed; the 2.5th and 97.5th percentiles give the 95% interval,
+// and the share of resamples where the variant's mean is above the baseline's
+// is reported beside it. Each group draws from its own generator, seeded from
+// its task and variant, so an interval does not change when other runs are
+// added. The average over tasks is bootstrapped from the same resamples (the
+// mean of the tasks' b-th resampled improvements), when every task in it has
+// one.
 #include "report/statistics.hpp"
 
 #include <algorithm>
@@ -154,12 +155,12 @@ void check_pool(const Task &t, const Group &g,
 
 /// The bootstrap of g's improvement over base, its interval and the share
 /// of resamples in which g is better.
-void bootstrap(const Task &t, Group &g, const Group &base) {
+void bootstrap(const Task &t, Group &g, const Group &base, int resamples) {
   std::vector<double> mine, theirs;
   for (const Scored &r : g.runs) mine.push_back(r.score);
   for (const Scored &r : base.runs) theirs.push_back(r.score);
   HostRng rng(text_seed(t.name + "\n" + g.variant.label()));
-  g.boot.resize(kResamples);
+  g.boot.resize(std::size_t(resamples));
   int better = 0;
   for (double &x : g.boot) {
     const double m = resampled_mean(mine, rng);
@@ -169,11 +170,11 @@ void bootstrap(const Task &t, Group &g, const Group &base) {
   }
   g.lo = quantile(g.boot, 0.025);
   g.hi = quantile(g.boot, 0.975);
-  g.share_better = double(better) / kResamples;  // = share above 100%
+  g.share_better = double(better) / resamples;  // = share above 100%
 }
 
 /// g against its baseline in t; scale is the largest |mean| of the task.
-void compare(const Task &t, Group &g, double scale) {
+void compare(const Task &t, Group &g, double scale, int resamples) {
   if (g.variant.baseline()) {
     g.baseline_mean = g.mean;
     g.improvement = 100;
@@ -197,7 +198,7 @@ void compare(const Task &t, Group &g, double scale) {
   }
   g.improvement = 100.0 * (1.0 + (g.mean - base->mean) / std::fabs(base->mean));
   if (g.runs.size() < 2 || base->runs.size() < 2) return;
-  bootstrap(t, g, *base);
+  bootstrap(t, g, *base, resamples);
 }
 
 }  // namespace
@@ -210,7 +211,7 @@ void Report::score() {
       scale = std::max(scale, std::fabs(g.mean));
       check_pool(t, g, warnings);
     }
-    for (Group &g : t.groups) compare(t, g, scale);
+    for (Group &g : t.groups) compare(t, g, scale, int(opt.resamples));
   }
 }
 
@@ -234,16 +235,17 @@ std::vector<Average> averages(const std::vector<Task> &tasks) {
     }
     a.mean = mean_of(values);
     if (bootstrapped) {
-      std::vector<double> boot(kResamples, 0.0);
+      const std::size_t resamples = list.front().second->boot.size();
+      std::vector<double> boot(resamples, 0.0);
       for (const auto &[name, g] : list)
-        for (int b = 0; b < kResamples; ++b)
+        for (std::size_t b = 0; b < resamples; ++b)
           boot[b] += g->boot[b] / double(list.size());
       a.lo = quantile(boot, 0.025);
       a.hi = quantile(boot, 0.975);
       a.share_better =
           double(std::count_if(boot.begin(), boot.end(),
                                [](double x) { return x > 100.0; })) /
-          kResamples;
+          double(resamples);
     }
     out.push_back(a);
   }

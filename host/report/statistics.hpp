@@ -13,9 +13,6 @@
 
 namespace vmfer::host::report {
 
-/// Bootstrap resamples per group.
-constexpr int kResamples = 10000;
-
 /// The mean of v (NaN when empty).
 double mean_of(const std::vector<double> &v);
 

@@ -144,6 +144,60 @@ Table average_table(const std::vector<Task> &tasks) {
   return tab;
 }
 
+/// "0.123 [0.045, 0.210]", or "n/a".
+std::string estimate_text(const robust::Interval &i, int decimals) {
+  if (!std::isfinite(i.point)) return "n/a";
+  return fixed(i.point, decimals) + " [" + fixed(i.lo, decimals) + ", " +
+         fixed(i.hi, decimals) + "]";
+}
+
+/// Every task's groups: the IQM over seeds and P(variant > baseline).
+Table robust_task_table(const std::vector<Task> &tasks) {
+  Table tab;
+  tab.head = {"task",
+              "algorithm",
+              "critic sampler",
+              "actor sampler",
+              "seeds",
+              "IQM [95% interval]",
+              "P(> baseline) [95% interval]"};
+  tab.right = {false, false, false, false, true, true, true};
+  for (const Task &t : tasks)
+    for (const Group &g : t.groups) {
+      const int d = t.goal ? 3 : decimals_for(g.mean);
+      tab.rows.push_back(
+          {t.name, g.variant.algorithm, g.variant.critic, g.variant.actor,
+           std::to_string(g.runs.size()), estimate_text(g.iqm, d),
+           g.variant.baseline() ? "-" : estimate_text(g.p_better, 2)});
+    }
+  return tab;
+}
+
+/// Every variant over the tasks with a usable baseline, normalised scores.
+Table robust_aggregate_table(const std::vector<Aggregate> &aggregates) {
+  Table tab;
+  tab.head = {"algorithm",
+              "critic sampler",
+              "actor sampler",
+              "tasks",
+              "runs",
+              "IQM of normalised scores [95% interval]",
+              "P(> baseline) [95% interval]",
+              "over"};
+  tab.right = {false, false, false, true, true, true, true, false};
+  for (const Aggregate &a : aggregates) {
+    std::string over;
+    for (std::size_t i = 0; i < a.tasks.size(); ++i)
+      over += (i ? ", " : "") + a.tasks[i];
+    tab.rows.push_back(
+        {a.variant.algorithm, a.variant.critic, a.variant.actor,
+         std::to_string(a.tasks.size()), std::to_string(a.runs),
+         estimate_text(a.iqm, 3),
+         a.variant.baseline() ? "-" : estimate_text(a.p_better, 2), over});
+  }
+  return tab;
+}
+
 /// report.md's links to a task's figures.
 std::string figure_links(const Task &t) {
   std::ostringstream out;
@@ -181,6 +235,17 @@ std::string Report::results_text(bool md) const {
     heading("Average improvement over tasks");
     table(average_table(tasks));
   }
+  if (!tasks.empty()) {
+    heading("IQM and probability of improvement, per task");
+    table(robust_task_table(tasks));
+  }
+  if (!aggregates.empty()) {
+    heading("Over tasks, baseline-normalised scores");
+    table(robust_aggregate_table(aggregates));
+    if (md)
+      for (const std::string &f : profile_files)
+        out << "\n![performance profile](" << f << ")\n";
+  }
   heading("Runs not included (" + std::to_string(excluded.size()) + ")");
   if (excluded.empty()) {
     out << (md ? "None: every run folder found is finished and readable.\n"
@@ -205,7 +270,8 @@ void Report::write_csv(const std::string &file) const {
   f << "task,metric,algorithm,critic_sampler,actor_sampler,seeds,seed_list,"
        "final_mean,final_std,baseline_mean,improvement_pct,note,tasks,"
        "improvement_lo_pct,improvement_hi_pct,share_better,wall_s,cpu_s,"
-       "cpu_vs_baseline\n";
+       "cpu_vs_baseline,iqm,iqm_lo,iqm_hi,p_better,p_better_lo,"
+       "p_better_hi\n";
   auto row = [&](const std::vector<std::string> &cells) {
     for (std::size_t i = 0; i < cells.size(); ++i)
       f << (i ? "," : "") << csv_field(cells[i]);
@@ -216,22 +282,65 @@ void Report::write_csv(const std::string &file) const {
       std::string seeds;
       for (std::size_t i = 0; i < g.runs.size(); ++i)
         seeds += (i ? " " : "") + std::to_string(g.runs[i].run->seed);
-      row({t.name, t.goal ? "success_rate" : "return", g.variant.algorithm,
-           g.variant.critic, g.variant.actor, std::to_string(g.runs.size()),
-           seeds, exact(g.mean), exact(g.sd), exact(g.baseline_mean),
-           exact(g.improvement), g.note == "baseline" ? "baseline" : g.note, "",
-           exact(g.lo), exact(g.hi), exact(g.share_better), exact(g.wall),
-           exact(g.cpu), exact(g.cost)});
+      row({t.name,
+           t.goal ? "success_rate" : "return",
+           g.variant.algorithm,
+           g.variant.critic,
+           g.variant.actor,
+           std::to_string(g.runs.size()),
+           seeds,
+           exact(g.mean),
+           exact(g.sd),
+           exact(g.baseline_mean),
+           exact(g.improvement),
+           g.note == "baseline" ? "baseline" : g.note,
+           "",
+           exact(g.lo),
+           exact(g.hi),
+           exact(g.share_better),
+           exact(g.wall),
+           exact(g.cpu),
+           exact(g.cost),
+           exact(g.iqm.point),
+           exact(g.iqm.lo),
+           exact(g.iqm.hi),
+           exact(g.p_better.point),
+           exact(g.p_better.lo),
+           exact(g.p_better.hi)});
     }
   for (const Average &a : averages(tasks)) {
     std::string list;
     for (std::size_t i = 0; i < a.tasks.size(); ++i)
       list += (i ? " " : "") + a.tasks[i];
-    row({"(average)", "", a.variant.algorithm, a.variant.critic,
-         a.variant.actor, "", "", "", "", "", exact(a.mean),
+    // The aggregate of the same variant: the IQM of normalised scores.
+    robust::Interval iqm{NAN, NAN, NAN}, p{NAN, NAN, NAN};
+    for (const Aggregate &g : aggregates)
+      if (g.variant == a.variant) iqm = g.iqm, p = g.p_better;
+    row({"(average)",
+         "",
+         a.variant.algorithm,
+         a.variant.critic,
+         a.variant.actor,
+         "",
+         "",
+         "",
+         "",
+         "",
+         exact(a.mean),
          a.tasks.empty() ? "no task with an improvement" : list,
-         std::to_string(a.tasks.size()), exact(a.lo), exact(a.hi),
-         exact(a.share_better), "", "", ""});
+         std::to_string(a.tasks.size()),
+         exact(a.lo),
+         exact(a.hi),
+         exact(a.share_better),
+         "",
+         "",
+         "",
+         exact(iqm.point),
+         exact(iqm.lo),
+         exact(iqm.hi),
+         exact(p.point),
+         exact(p.lo),
+         exact(p.hi)});
   }
   check_written(f, file);
 }
@@ -242,7 +351,10 @@ namespace {
 std::string command(const ReportOptions &opt) {
   std::string c = "vmfer report";
   for (const auto &i : opt.inputs) c += " " + shell_word(i);
-  c += " --last " + std::to_string(opt.last) + " --out " + shell_word(opt.out);
+  c += " --last " + std::to_string(opt.last);
+  if (opt.resamples != ReportOptions{}.resamples)
+    c += " --resamples " + std::to_string(opt.resamples);
+  c += " --out " + shell_word(opt.out);
   return c;
 }
 
@@ -266,13 +378,27 @@ void Report::write_markdown(const std::string &file) const {
        "the variant is better; n/a when |baseline| is at most 1% of the "
        "largest |mean| of the task. The average improvement is the mean of "
        "a variant's improvements over the tasks that have one. **95% "
-       "interval**: percentile bootstrap over seeds (10000 resamples of the "
+       "interval**: percentile bootstrap over seeds ("
+    << opt.resamples
+    << " resamples of the "
        "variant's and the baseline's seeds, each with replacement), shown "
        "when both have 2 or more seeds; **better in**: the share of those "
        "resamples in which the variant is above the baseline. With few seeds "
        "the bootstrap understates the spread; read it as a guide, not a "
        "test. **CPU per run**: the mean CPU time of a run (train.csv "
-       "`cpu_time_s` at its end), and its ratio to the baseline's.\n"
+       "`cpu_time_s` at its end), and its ratio to the baseline's. **IQM**: "
+       "the interquartile mean of the runs' final performance (the lowest "
+       "and highest quarter left out; with fewer than 4 runs, the mean); "
+       "**P(> baseline)**: the probability that a run of the variant ends "
+       "above a run of the baseline (ties count a half). Over tasks, scores "
+       "are normalised by the task's baseline mean b as 1 + (score \u2212 "
+       "b) / |b|, the IQM pools every run of those tasks and P is averaged "
+       "over them; intervals are 95% percentile intervals of a stratified "
+       "bootstrap (runs resampled within their task, "
+    << opt.resamples
+    << " resamples; Agarwal et al., NeurIPS 2021). The performance profile "
+       "shows the fraction of runs whose normalised score is above each "
+       "value.\n"
     << results_text(true);
   f << "\n## Runs pooled\n\n";
   Table tab;

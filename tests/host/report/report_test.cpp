@@ -405,6 +405,22 @@ TEST_CASE("report pools finished seeds and computes Table 1 by hand",
   CHECK(number(hr, "cpu_s") == Approx(10.5));
   CHECK(number(hr, "cpu_vs_baseline") == Approx(1.5));
 
+  // IQM and probability of improvement. With 3 seeds no run is cut and the
+  // IQM is the mean. P(vmf-rank > baseline) on hopper: of the 9 pairs of
+  // {1200, 1300, 1400} against {1000, 1100, 1200} all are above but
+  // 1200 = 1200 (a half): 8.5 / 9. vmf-uncertainty {1400, 1600}: 1.
+  CHECK(number(hb, "iqm") == Approx(1100));
+  CHECK(number(hr, "iqm") == Approx(1300));
+  CHECK(number(hb, "iqm_lo") >= 1000.0);
+  CHECK(number(hb, "iqm_hi") <= 1200.0);
+  CHECK(hb.at("p_better").empty());
+  CHECK(number(hr, "p_better") == Approx(8.5 / 9));
+  CHECK(number(hr, "p_better_lo") <= number(hr, "p_better"));
+  CHECK(number(hr, "p_better_hi") == 1.0);
+  CHECK(number(hu, "p_better") == 1.0);
+  CHECK(number(hu, "p_better_lo") == 1.0);  // disjoint sets: always 1
+  CHECK(number(pr, "p_better") == 1.0);
+
   // pendulum, negative returns: baseline (-1000 - 1200) / 2 = -1100.
   // vmf-rank -600: 100 * (1 + (-600 + 1100) / 1100) = 145.4545...
   // vmf-uncertainty -1300: 100 * (1 + (-1300 + 1100) / 1100) = 81.8181...
@@ -448,6 +464,15 @@ TEST_CASE("report pools finished seeds and computes Table 1 by hand",
         Approx(100));
   CHECK(find(rows, "(average)", "same").at("tasks") == "4");
   CHECK(rows.size() == 10 + 3);  // groups, then averages
+  // The aggregate of normalised scores 1 + (score - b) / |b|: vmf-rank's
+  // hopper runs {1200, 1300, 1400} (b = 1100) give {1.0909, 1.1818,
+  // 1.2727}, its pendulum runs {-500, -700} (b = -1100) {1.5455, 1.3636};
+  // the IQM of the 5 cuts one at each end: (1.1818 + 1.2727 + 1.3636) / 3 =
+  // 14 / 11. P over the two tasks: (8.5 / 9 + 1) / 2.
+  CHECK(number(ar, "iqm") == Approx(14.0 / 11.0));
+  CHECK(number(ar, "p_better") == Approx((8.5 / 9 + 1) / 2));
+  CHECK(number(ar, "iqm_lo") < number(ar, "iqm"));
+  CHECK(number(ar, "iqm_hi") > number(ar, "iqm"));
   // The average's interval comes from the tasks' resamples: vmf-rank's
   // lies in [(100 + 130) / 2, (140 + 158.3) / 2] = [115%, 149.2%]. flat
   // has no interval (its baseline is near 0) and no improvement either.
@@ -477,7 +502,8 @@ TEST_CASE("report pools finished seeds and computes Table 1 by hand",
   // Figures: one curve per variant (a band when it has 2+ seeds); vMF
   // diagnostics for the tasks whose runs logged them, 3 panels each.
   const auto svgs = svg_classes(out);
-  CHECK(svgs.size() == 6);
+  CHECK(svgs.size() == 7);  // and the performance profile
+  CHECK(md.find("](profile-") != std::string::npos);
   CHECK(count(svgs, "curves-hopper.svg", "curve") == 3);
   CHECK(count(svgs, "curves-hopper.svg", "band") == 3);
   CHECK(count(svgs, "curves-hopper.svg", "legend-line") == 3);

@@ -15,6 +15,11 @@ TEST_CASE("the IQM leaves out the lowest and highest quarter",
   // 5 scores: 1 cut at each end, so an outlier does not move it.
   CHECK(iqm(std::vector<double>{1, 2, 3, 4, 100}) == Approx(3.0));
   CHECK(iqm(std::vector<double>{1, 2, 3, 4, 1e9}) == Approx(3.0));
+  // 4 scores: one cut at each end.
+  CHECK(iqm(std::vector<double>{10, 1, 3, 2}) == Approx(2.5));
+  // 12 scores: 3 cut at each end, the mean of 4..9.
+  CHECK(iqm(std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8, 9, 100, 200, 300}) ==
+        Approx(6.5));
   // 3 scores: floor(3/4) = 0, the plain mean.
   CHECK(iqm(std::vector<double>{1, 2, 6}) == Approx(3.0));
   // Tasks pooled: {1, 2} and {3, 4, 5, 6, 7, 8} are the 8 above.
