@@ -25,6 +25,15 @@ def num(x):
     return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.1f}"
 
 
+def est(r, col, digits):
+    """"x [lo, hi]" of a report.csv estimate, or n/a."""
+    if not r.get(col):
+        return "n/a"
+    f = f"{{:.{digits}f}}"
+    return (f"{f.format(float(r[col]))} [{f.format(float(r[col + '_lo']))}, "
+            f"{f.format(float(r[col + '_hi']))}]")
+
+
 def main():
     final, curve = rows(sys.argv[1]), rows(sys.argv[2])
     key = lambda r: (r["task"], r["algorithm"], r["critic_sampler"], r["actor_sampler"])
@@ -34,8 +43,9 @@ def main():
     per_task.sort(key=lambda r: (r["task"], r["algorithm"], r["critic_sampler"],
                                  order.get(r["actor_sampler"], 9)))
     print("| task | algorithm | critic batches | actor batches | seeds | final return (mean ± sd) "
-          "| vs baseline | 95% interval | better in | whole curve vs baseline | CPU vs baseline |")
-    print("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
+          "| vs baseline | 95% interval | better in | IQM [95% CI] | P(> baseline) [95% CI] "
+          "| whole curve vs baseline | CPU vs baseline |")
+    print("|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in per_task:
         base = r["note"] == "baseline"
         score = num(r["final_mean"]) + (f" ± {num(r['final_std'])}" if int(r["seeds"]) > 1 else "")
@@ -48,21 +58,25 @@ def main():
         cpu = f"{float(r['cpu_vs_baseline']):.2f}x" if r["cpu_vs_baseline"] else "n/a"
         print(f"| {r['task']} | {r['algorithm']} | `{r['critic_sampler']}` | `{r['actor_sampler']}` "
               f"| {r['seeds']} | {score} | {'100% (baseline)' if base else pct(r['improvement_pct'])} "
-              f"| {interval} | {better} | {wc} | {cpu} |")
+              f"| {interval} | {better} | {est(r, 'iqm', 1)} "
+              f"| {'-' if base else est(r, 'p_better', 2)} | {wc} | {cpu} |")
     # Average rows: the task names are in `note`, their number in `tasks`.
-    avg = [r for r in final if r["task"] == "(average)" and r["actor_sampler"] != "same"]
+    avg = [r for r in final if r["task"] == "(average)"]
     if avg:
         print()
-        print("| average over tasks | algorithm | critic batches | actor batches | tasks "
-              "| final: mean improvement | 95% interval | whole curve |")
-        print("|---|---|---|---|---:|---:|---:|---:|")
+        print("| over tasks | algorithm | critic batches | actor batches | tasks "
+              "| final: mean improvement | 95% interval | IQM of normalised scores [95% CI] "
+              "| P(> baseline) [95% CI] | whole curve |")
+        print("|---|---|---|---|---:|---:|---:|---:|---:|---:|")
         for r in avg:
+            base = r["actor_sampler"] == "same"
             w = whole.get(key(r))
             interval = (f"[{pct(r['improvement_lo_pct'])}, {pct(r['improvement_hi_pct'])}]"
-                        if r["improvement_lo_pct"] else "n/a")
+                        if r["improvement_lo_pct"] else ("-" if base else "n/a"))
             print(f"| | {r['algorithm']} | `{r['critic_sampler']}` | `{r['actor_sampler']}` "
                   f"| {r['tasks']} ({r['note']}) | {pct(r['improvement_pct'])} | {interval} "
-                  f"| {pct(w['improvement_pct']) if w else 'n/a'} |")
+                  f"| {est(r, 'iqm', 3)} | {'-' if base else est(r, 'p_better', 2)} "
+                  f"| {'-' if base else (pct(w['improvement_pct']) if w else 'n/a')} |")
     print()
     print("| task | algorithm | critic batches | actor batches | CPU per run (100k steps) | vs baseline |")
     print("|---|---|---|---|---:|---:|")
