@@ -69,7 +69,23 @@ vmfer_host_part(train USES core SOURCES
   train/trainer.cpp)
 
 vmfer_host_part(check USES core SOURCES
-  check/check.cpp)
+  check/check.cpp
+  check/output.cpp
+  check/child.cpp
+  check/suite.cpp
+  check/memory.cpp
+  check/host_runner.cpp
+  check/training.cpp
+  check/env.cpp
+  check/env_render.cpp
+  check/env_bad_calls.cpp
+  check/algorithm.cpp
+  check/algorithm_gradients.cpp
+  check/algorithm_feedback.cpp
+  check/algorithm_bad_calls.cpp
+  check/sampler.cpp
+  check/sampler_feedback.cpp
+  check/sampler_bad_calls.cpp)
 
 vmfer_host_part(report USES core SOURCES
   report/robust.cpp

@@ -1,7 +1,7 @@
 # Test plugin libraries, written to <build>/tests/test-plugins (not the
 # built-in plugin folder). broken.c builds one deliberately broken library per
 # flaw; probe.cpp is a valid SDK plugin that checks the training loop.
-set(out "${CMAKE_BINARY_DIR}/tests/test-plugins")
+set(out "${PROJECT_BINARY_DIR}/tests/test-plugins")
 set(test_plugins)
 foreach(flaw NO_ENTRY MAJOR MINOR NULL_FACTORY_FN INIT BAD_ID CREATE NULL_STEP NAN_OBS CRASH
              CRASH_INIT CRASH_FACTORY CRASH_AFTER_OTHERS HANG_INIT HANG_STEP SHARED_STATE
@@ -66,6 +66,21 @@ foreach(flaw NONE SWAPPED EVERYWHERE)
   endif()
   vmfer_add_plugin(${name} SOURCES kinked.cpp OUTPUT_DIR "${out}" NO_INSTALL)
   target_compile_definitions(${name} PRIVATE KINKED_${flaw} ALG_ID="${name}")
+  list(APPEND test_plugins ${name})
+endforeach()
+# careless.cpp: a valid prioritised sampler, and one library per mistake of
+# a new sampler author that `vmfer check` must fail (a reserved field not
+# zero, feedback declared in one place only, stale feedback applied,
+# importance weights above 1 after feedback).
+foreach(flaw NONE RESERVED NEEDS_ONLY UNLISTED STALE HEAVY)
+  set(name careless)
+  if(NOT flaw STREQUAL "NONE")
+    string(TOLOWER "${flaw}" lower)
+    string(REPLACE "_" "-" lower "${lower}")
+    set(name "careless-${lower}")
+  endif()
+  vmfer_add_plugin(${name} SOURCES careless.cpp OUTPUT_DIR "${out}" NO_INSTALL)
+  target_compile_definitions(${name} PRIVATE CARELESS_${flaw} SAMPLER_ID="${name}")
   list(APPEND test_plugins ${name})
 endforeach()
 add_custom_target(vmfer_test_plugins DEPENDS ${test_plugins})

@@ -5,3 +5,8 @@ foreach(plugin ${builtin})
   add_test(NAME "conformance: ${plugin}"
            COMMAND vmfer check "$<TARGET_FILE:${plugin}>")
 endforeach()
+
+# `vmfer check` on the deliberately careless samplers of
+# tests/test-plugins/careless.cpp: each mistake fails its named check.
+vmfer_add_test(host_check_test SOURCES check_test.cpp
+  NEEDS_HOST NEEDS_PLUGINS vmfer_test_plugins uniform pendulum random td3)
