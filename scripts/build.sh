@@ -8,5 +8,10 @@ shift || true
 
 "$root/scripts/install-deps.sh"
 jobs="${VMFER_JOBS:-$(nproc)}"
-cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+# The Python package is built for Debian's interpreter, which has the Debian
+# packages (another python3 may come first on PATH); -DPython_EXECUTABLE=...
+# among the arguments chooses another.
+python=()
+if [ -x /usr/bin/python3 ]; then python=(-DPython_EXECUTABLE=/usr/bin/python3); fi
+cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release "${python[@]}" "$@" >/dev/null
 cmake --build "$build" -j "$jobs"

@@ -7,7 +7,9 @@
 #      (label "package", which checks the package, not the host's memory),
 #      the kill -9 test of the checkpoint files (a file-system property), and
 #      the two checks that a sanitizer runtime disables (allocation counting,
-#      memory growth of repeated create and destroy);
+#      memory growth of repeated create and destroy), and the Python
+#      package's tests (label "python": python3 cannot load a module built
+#      with the sanitizer runtimes, so the sanitizer build leaves it out);
 #   2. an AddressSanitizer + UndefinedBehaviorSanitizer build at -Og and
 #      every other test. With both sanitizers GCC compiles -Og in about half
 #      the time of -O1 (189 against 355 s for this build on 2 cores), and the
@@ -28,7 +30,7 @@ release_only="kill -9 at random moments|allocate nothing|vmfer check finds a lea
 if [ "${VMFER_SKIP_SANITIZE:-0}" = "1" ]; then
   (cd "$root/build" && ctest --output-on-failure -j "$jobs")
 else
-  (cd "$root/build" && ctest --output-on-failure -j "$jobs" -L "learning|mpi|package")
+  (cd "$root/build" && ctest --output-on-failure -j "$jobs" -L "learning|mpi|package|python")
   (cd "$root/build" && ctest --output-on-failure -j "$jobs" -R "$release_only")
 fi
 
@@ -41,7 +43,7 @@ if [ "${VMFER_SKIP_SANITIZE:-0}" != "1" ]; then
   # Leaks inside third-party libraries (tests/sanitize/lsan.supp says which).
   export LSAN_OPTIONS="suppressions=$root/tests/sanitize/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=86"
-  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" -LE "learning|mpi|package" \
+  (cd "$root/build-sanitize" && ctest --output-on-failure -j "$jobs" -LE "learning|mpi|package|python" \
     -E "$release_only")
 fi
 
