@@ -4,7 +4,7 @@
 # header-only neural-network core of the SDK (vmfer/sdk/nn/): Eigen 3.4
 # (Eigen3::Eigen and Threads::Threads, found by the caller) on OpenBLAS as
 # its BLAS backend, with the learner's compute threads (workers.hpp).
-# Shared by the build tree (sdk/vmfer/sdk/nn/nn.cmake) and the installed
+# Shared by the build tree (the top-level CMakeLists.txt) and the installed
 # package (vmferConfig.cmake), so both build plugins with the same flags.
 #
 # EIGEN_USE_BLAS makes every Eigen product of the users of the target call

@@ -15,6 +15,12 @@
 # build tree and is a built-in plugin, which the conformance tests check.
 # Elsewhere it is written to OUTPUT_DIR, or where CMake writes libraries
 # (CMAKE_LIBRARY_OUTPUT_DIRECTORY, else the current binary folder).
+#
+# A project that names no build type (no CMAKE_BUILD_TYPE, one-configuration
+# generators) gets its plugins compiled with the flags of Release
+# (CMAKE_<LANG>_FLAGS_RELEASE, -O3 -DNDEBUG with GCC and Clang) instead of
+# CMake's empty default, which optimises nothing; any build type named,
+# Debug included, is left as it is.
 function(vmfer_add_plugin name)
   cmake_parse_arguments(ARG "NO_INSTALL;ABI_ONLY" "OUTPUT_DIR" "SOURCES;LIBRARIES" ${ARGN})
   if(NOT ARG_OUTPUT_DIR AND VMFER_PLUGIN_OUTPUT_DIR)
@@ -37,8 +43,18 @@ function(vmfer_add_plugin name)
   if(ARG_OUTPUT_DIR)
     set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY "${ARG_OUTPUT_DIR}")
   endif()
-  # Refuse undefined symbols at link time rather than at dlopen time.
-  target_link_options(${name} PRIVATE -Wl,--no-undefined)
+  # No build type named: the Release flags, per language (see above).
+  foreach(lang C CXX)
+    separate_arguments(release NATIVE_COMMAND "${CMAKE_${lang}_FLAGS_RELEASE}")
+    target_compile_options(${name} PRIVATE
+      "$<$<AND:$<CONFIG:>,$<COMPILE_LANGUAGE:${lang}>>:${release}>")
+  endforeach()
+  # Refuse undefined symbols at link time rather than at dlopen time. The
+  # flag is the GNU linkers' (ld, gold, lld and mold: the linkers of ELF
+  # platforms); other linkers get none.
+  if(CMAKE_EXECUTABLE_FORMAT STREQUAL "ELF")
+    target_link_options(${name} PRIVATE "LINKER:--no-undefined")
+  endif()
   if(NOT ARG_NO_INSTALL)
     install(TARGETS ${name} LIBRARY DESTINATION ${VMFER_PLUGIN_SUBDIR})
   endif()

@@ -41,10 +41,12 @@ endfunction()
 # checkpoint files); the fuzz targets link it alone.
 vmfer_host_part(core SOURCES
   core/loader.cpp
+  core/probe.cpp
   core/catalog.cpp
   core/params.cpp
   core/config.cpp
   core/instances.cpp
+  core/services.cpp
   core/seeds.cpp
   core/guard.cpp
   core/checkpoint.cpp

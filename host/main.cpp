@@ -2,7 +2,7 @@
 //
 //   vmfer train [CONFIG.toml] [--set table.key=value ...] [--out DIR]
 //   vmfer train --resume RUN_DIR
-//   vmfer report RUN_DIR ... [--out DIR] [--last N]
+//   vmfer report RUN_DIR ... [--out DIR] [--last N] [--resamples N]
 //   vmfer sweep SWEEP.toml [--jobs N] [--out DIR] [--dry-run]
 //   vmfer render RUN_DIR [--episodes N] [--out FILE] [--width W] [--height H]
 //                [--fps F]
@@ -36,6 +36,160 @@
 
 using namespace vmfer::host;
 
+namespace {
+
+/// The subcommands and what each one's options parse into.
+struct Commands {
+  CLI::App *train = nullptr, *plugins = nullptr, *describe = nullptr,
+           *check = nullptr, *report = nullptr, *sweep = nullptr,
+           *render = nullptr;
+  std::string config_path, out, resume_dir;
+  std::vector<std::string> sets, paths;  // paths: plugins and describe
+  std::string describe_id;
+  std::vector<std::string> check_libs;
+  unsigned check_timeout = 120;
+  bool check_json = false;
+  ReportOptions report_opt;
+  SweepOptions sweep_opt;
+  RenderOptions render_opt;
+};
+
+void add_train(CLI::App &app, Commands &c) {
+  c.train = app.add_subcommand(
+      "train", "train an agent (built-in default without CONFIG)");
+  c.train->add_option("config", c.config_path, "configuration file (TOML)");
+  c.train->add_option("--set", c.sets,
+                      "override: table.key=value (repeatable)");
+  c.train->add_option("--out", c.out,
+                      "run folder (must not exist or be empty)");
+  c.train->add_option("--resume", c.resume_dir,
+                      "continue the run in this folder from its checkpoint");
+}
+
+void add_plugins_and_describe(CLI::App &app, Commands &c) {
+  c.plugins = app.add_subcommand("plugins", "list the plugins found");
+  c.plugins->add_option("--path", c.paths,
+                        "extra plugin folder or library (repeatable)");
+  c.describe = app.add_subcommand(
+      "describe",
+      "show the parameters of a plugin, or of the host tables run and replay");
+  c.describe->add_option("id", c.describe_id, "plugin id")->required();
+  c.describe->add_option("--path", c.paths,
+                         "extra plugin folder or library (repeatable)");
+}
+
+void add_check(CLI::App &app, Commands &c) {
+  c.check = app.add_subcommand(
+      "check", "run the ABI conformance checks on plugin libraries");
+  c.check->add_option("library", c.check_libs, "plugin library (.so) or folder")
+      ->required();
+  c.check
+      ->add_option("--timeout", c.check_timeout,
+                   "seconds per library before it counts as hung")
+      ->check(CLI::Range(1u, 86400u))
+      ->capture_default_str();
+  c.check->add_flag("--json", c.check_json,
+                    "print one JSON document with every result, for tools");
+}
+
+void add_report(CLI::App &app, Commands &c) {
+  c.report = app.add_subcommand("report",
+                                "tables and learning curves from run folders");
+  c.report
+      ->add_option("runs", c.report_opt.inputs,
+                   "run folders, or folders that hold run folders")
+      ->required();
+  c.report->add_option(
+      "--out", c.report_opt.out,
+      "folder for report.md, report.csv and the figures (default: report)");
+  c.report
+      ->add_option("--last", c.report_opt.last,
+                   "evaluations averaged for a run's final performance")
+      ->capture_default_str();
+  c.report
+      ->add_option("--resamples", c.report_opt.resamples,
+                   "bootstrap resamples of every interval (100 to 1000000)")
+      ->capture_default_str();
+}
+
+void add_sweep(CLI::App &app, Commands &c) {
+  c.sweep = app.add_subcommand(
+      "sweep", "run a grid of configurations (worker processes or MPI ranks)");
+  c.sweep->add_option("file", c.sweep_opt.file, "sweep file (TOML)")
+      ->required();
+  c.sweep->add_option("--jobs", c.sweep_opt.jobs,
+                      "runs at a time (default: the number of cores; "
+                      "under mpirun/srun: 1 per rank)");
+  c.sweep->add_option("--out", c.sweep_opt.out,
+                      "sweep folder (default: the file's `out`)");
+  c.sweep->add_flag("--dry-run", c.sweep_opt.dry_run,
+                    "print the runs and exit");
+}
+
+void add_render(CLI::App &app, Commands &c) {
+  RenderOptions &o = c.render_opt;
+  c.render = app.add_subcommand("render",
+                                "record a trained policy as an animated WebP");
+  c.render->add_option("run", o.run_dir, "run folder")->required();
+  c.render->add_option("--episodes", o.episodes, "episodes")
+      ->capture_default_str();
+  c.render->add_option("--out", o.out,
+                       "output file (animated WebP; default "
+                       "RUN_DIR/render.webp)");
+  c.render->add_option("--width", o.width,
+                       "frame width in pixels (default: the task's)");
+  c.render->add_option("--height", o.height,
+                       "frame height in pixels (default: the task's)");
+  c.render
+      ->add_option("--fps", o.fps,
+                   "frames per second, 1 to 50 (played in real time)")
+      ->capture_default_str();
+}
+
+/// Names an unknown subcommand, with the closest one; false when the first
+/// argument is an option or a known command.
+bool unknown_command(CLI::App &app, int argc, char **argv) {
+  if (argc < 2 || argv[1][0] == '-') return false;
+  std::vector<std::string> names;
+  for (const CLI::App *sub : app.get_subcommands({}))
+    names.push_back(sub->get_name());
+  if (std::find(names.begin(), names.end(), argv[1]) != names.end())
+    return false;
+  std::fprintf(stderr, "vmfer: error: unknown command '%s'%s; commands: %s\n",
+               argv[1], did_you_mean(argv[1], names).c_str(),
+               join(names, ", ").c_str());
+  return true;
+}
+
+/// Runs the command that was parsed; returns its exit code.
+int run_command(Commands &c) {
+  if (*c.train)
+    return train_command(c.config_path.empty()
+                             ? std::nullopt
+                             : std::optional<std::string>(c.config_path),
+                         c.sets, c.out, c.resume_dir);
+  if (*c.plugins) return plugins_command(c.paths);
+  if (*c.describe) return describe_command(c.describe_id, c.paths);
+  if (*c.report) return report_command(c.report_opt);
+  if (*c.sweep) {
+    // The sweep ends with `vmfer report` of its finished runs.
+    c.sweep_opt.report = [](const std::vector<std::string> &runs,
+                            const std::string &report_out) {
+      ReportOptions ro;
+      ro.inputs = runs;
+      ro.out = report_out;
+      return report_command(ro);
+    };
+    return sweep_command(c.sweep_opt);
+  }
+  if (*c.render) return render_command(c.render_opt);
+  if (*c.check)
+    return check_command(c.check_libs, c.check_timeout, c.check_json);
+  return 2;
+}
+
+}  // namespace
+
 int main(int argc, char **argv) {
   // The loader's probe process (loader.hpp): not a user command.
   if (argc >= 3 && std::string(argv[1]) == "__probe-library")
@@ -48,106 +202,16 @@ int main(int argc, char **argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("vmfer ") + VMFER_VERSION);
 
-  std::string config_path, out;
-  std::vector<std::string> sets, paths;
-  std::string describe_id;
+  // In this order in --help.
+  Commands commands;
+  add_train(app, commands);
+  add_plugins_and_describe(app, commands);
+  add_check(app, commands);
+  add_report(app, commands);
+  add_sweep(app, commands);
+  add_render(app, commands);
 
-  auto *train_cmd = app.add_subcommand(
-      "train", "train an agent (built-in default without CONFIG)");
-  train_cmd->add_option("config", config_path, "configuration file (TOML)");
-  train_cmd->add_option("--set", sets,
-                        "override: table.key=value (repeatable)");
-  train_cmd->add_option("--out", out,
-                        "run folder (must not exist or be empty)");
-  std::string resume_dir;
-  train_cmd->add_option("--resume", resume_dir,
-                        "continue the run in this folder from its checkpoint");
-
-  auto *plugins_cmd = app.add_subcommand("plugins", "list the plugins found");
-  plugins_cmd->add_option("--path", paths,
-                          "extra plugin folder or library (repeatable)");
-
-  auto *describe_cmd = app.add_subcommand(
-      "describe",
-      "show the parameters of a plugin, or of the host tables run and replay");
-  describe_cmd->add_option("id", describe_id, "plugin id")->required();
-  describe_cmd->add_option("--path", paths,
-                           "extra plugin folder or library (repeatable)");
-
-  std::vector<std::string> check_libs;
-  unsigned check_timeout = 120;
-  auto *check_cmd = app.add_subcommand(
-      "check", "run the ABI conformance checks on plugin libraries");
-  check_cmd->add_option("library", check_libs, "plugin library (.so) or folder")
-      ->required();
-  check_cmd
-      ->add_option("--timeout", check_timeout,
-                   "seconds per library before it counts as hung")
-      ->check(CLI::Range(1u, 86400u))
-      ->capture_default_str();
-  bool check_json = false;
-  check_cmd->add_flag("--json", check_json,
-                      "print one JSON document with every result, for tools");
-
-  ReportOptions report_opt;
-  auto *report_cmd = app.add_subcommand(
-      "report", "tables and learning curves from run folders");
-  report_cmd
-      ->add_option("runs", report_opt.inputs,
-                   "run folders, or folders that hold run folders")
-      ->required();
-  report_cmd->add_option(
-      "--out", report_opt.out,
-      "folder for report.md, report.csv and the figures (default: report)");
-  report_cmd
-      ->add_option("--last", report_opt.last,
-                   "evaluations averaged for a run's final performance")
-      ->capture_default_str();
-
-  SweepOptions sweep_opt;
-  auto *sweep_cmd = app.add_subcommand(
-      "sweep", "run a grid of configurations (worker processes or MPI ranks)");
-  sweep_cmd->add_option("file", sweep_opt.file, "sweep file (TOML)")
-      ->required();
-  sweep_cmd->add_option("--jobs", sweep_opt.jobs,
-                        "runs at a time (default: the number of cores; "
-                        "under mpirun/srun: 1 per rank)");
-  sweep_cmd->add_option("--out", sweep_opt.out,
-                        "sweep folder (default: the file's `out`)");
-  sweep_cmd->add_flag("--dry-run", sweep_opt.dry_run,
-                      "print the runs and exit");
-
-  RenderOptions render_opt;
-  auto *render_cmd = app.add_subcommand(
-      "render", "record a trained policy as an animated WebP");
-  render_cmd->add_option("run", render_opt.run_dir, "run folder")->required();
-  render_cmd->add_option("--episodes", render_opt.episodes, "episodes")
-      ->capture_default_str();
-  render_cmd->add_option("--out", render_opt.out,
-                         "output file (animated WebP; default "
-                         "RUN_DIR/render.webp)");
-  render_cmd->add_option("--width", render_opt.width,
-                         "frame width in pixels (default: the task's)");
-  render_cmd->add_option("--height", render_opt.height,
-                         "frame height in pixels (default: the task's)");
-  render_cmd
-      ->add_option("--fps", render_opt.fps,
-                   "frames per second, 1 to 50 (played in real time)")
-      ->capture_default_str();
-
-  // An unknown subcommand is named, with the closest one.
-  if (argc >= 2 && argv[1][0] != '-') {
-    std::vector<std::string> names;
-    for (const CLI::App *sub : app.get_subcommands({}))
-      names.push_back(sub->get_name());
-    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
-      std::fprintf(stderr,
-                   "vmfer: error: unknown command '%s'%s; commands: %s\n",
-                   argv[1], did_you_mean(argv[1], names).c_str(),
-                   join(names, ", ").c_str());
-      return 2;
-    }
-  }
+  if (unknown_command(app, argc, argv)) return 2;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError &e) {
@@ -156,27 +220,7 @@ int main(int argc, char **argv) {
   }
 
   try {
-    if (*train_cmd)
-      return train_command(config_path.empty()
-                               ? std::nullopt
-                               : std::optional<std::string>(config_path),
-                           sets, out, resume_dir);
-    if (*plugins_cmd) return plugins_command(paths);
-    if (*describe_cmd) return describe_command(describe_id, paths);
-    if (*report_cmd) return report_command(report_opt);
-    if (*sweep_cmd) {
-      // The sweep ends with `vmfer report` of its finished runs.
-      sweep_opt.report = [](const std::vector<std::string> &runs,
-                            const std::string &report_out) {
-        ReportOptions ro;
-        ro.inputs = runs;
-        ro.out = report_out;
-        return report_command(ro);
-      };
-      return sweep_command(sweep_opt);
-    }
-    if (*render_cmd) return render_command(render_opt);
-    if (*check_cmd) return check_command(check_libs, check_timeout, check_json);
+    return run_command(commands);
   } catch (const ConfigError &e) {
     std::fprintf(stderr, "vmfer: error: %s\n", e.what());
     return 2;
@@ -187,5 +231,4 @@ int main(int argc, char **argv) {
     std::fprintf(stderr, "vmfer: error: %s\n", e.what());
     return 1;
   }
-  return 2;
 }

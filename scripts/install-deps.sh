@@ -2,7 +2,9 @@
 # Installs the Debian 12 packages vmfer builds, tests and runs with.
 # libwebp-dev: `vmfer render` encodes animated WebP; libosmesa6: the MuJoCo
 # tasks draw their frames with Mesa's software OpenGL (opened at run time,
-# so it has no -dev package here).
+# so it has no -dev package here). python3-dev, pybind11-dev, python3-numpy,
+# python3-pytest: the Python package (python/) and its tests; python3-torch:
+# the PyTorch example (examples/python) and its tests.
 # Idempotent: packages already present are not reinstalled; uses sudo when not root.
 set -euo pipefail
 
@@ -15,6 +17,7 @@ packages=(
   libbenchmark-dev
   clang libclang-rt-14-dev
   libopenmpi-dev openmpi-bin
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
 )
 
 missing=()

@@ -15,18 +15,20 @@ function(vmfer_add_test name)
   target_compile_definitions(${name} PRIVATE
     VMFER_EXE="$<TARGET_FILE:vmfer>"
     VMFER_PLUGIN_DIR="${VMFER_PLUGIN_OUTPUT_DIR}"
-    VMFER_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    VMFER_TEST_PLUGIN_DIR="${CMAKE_BINARY_DIR}/tests/test-plugins")
+    VMFER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    VMFER_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/tests/test-plugins")
   if(ARG_NEEDS_HOST)
     add_dependencies(${name} vmfer)
   endif()
   if(ARG_NEEDS_PLUGINS)
     add_dependencies(${name} ${ARG_NEEDS_PLUGINS})
   endif()
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
-  set(props)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
+  # A test that cannot run on this machine fails with VMFER_SKIP's mark
+  # (tests/support/skip.hpp), which ctest reports as skipped.
+  set(props PROPERTIES SKIP_REGULAR_EXPRESSION "vmfer-test-skipped:")
   if(ARG_LABELS)
-    set(props PROPERTIES LABELS "${ARG_LABELS}")
+    list(APPEND props LABELS "${ARG_LABELS}")
   endif()
   catch_discover_tests(${name} TEST_PREFIX "${name}: " ${props})
 endfunction()
@@ -37,10 +39,10 @@ if(VMFER_FUZZ)
   return()
 endif()
 
-file(GLOB children LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
-list(SORT children)
-foreach(child ${children})
-  if(IS_DIRECTORY "${child}" AND EXISTS "${child}/CMakeLists.txt")
-    add_subdirectory("${child}")
-  endif()
+# One folder per part of the tree; a new folder of tests is added here.
+# (support/ and sanitize/ hold no tests of their own: the test support
+# headers and the sanitizers' suppression files.)
+foreach(child abi algorithms docs embed envs fuzz host install learning nn python
+              samplers sdk test-plugins)
+  add_subdirectory(${child})
 endforeach()

@@ -1,5 +1,6 @@
 # Three plugins in plain C, built against an installed vmfer (README.md):
-#   cmake -S . -B build -DCMAKE_PREFIX_PATH=<vmfer prefix> && cmake --build build
+#   cmake -S . -B build -DCMAKE_PREFIX_PATH=<vmfer prefix> -DCMAKE_BUILD_TYPE=Release
+#   cmake --build build
 cmake_minimum_required(VERSION 3.25)
 project(c-templates LANGUAGES C)
 # The headers are C11; so are the templates, without compiler extensions.

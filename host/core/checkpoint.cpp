@@ -289,8 +289,7 @@ vmfer_algorithm_setup_t algorithm_setup(const Config &config,
   as.action_dim = spec.action_dim;
   as.action_low = spec.action_low;
   as.action_high = spec.action_high;
-  as.max_batch_size =
-      uint32_t(std::max<int64_t>(config.run.integer("batch_size"), 1));
+  as.max_batch_size = uint32_t(config.run.integer("batch_size"));
   as.num_threads = uint32_t(config.run.integer("threads"));
   as.seed = derive(uint64_t(config.run.integer("seed")), kAlgorithm);
   return as;

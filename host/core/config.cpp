@@ -12,19 +12,6 @@ namespace vmfer::host {
 
 namespace {
 
-vmfer_param_desc_t int_param(const char *name, int64_t def, double lo,
-                             double hi, const char *doc) {
-  vmfer_param_desc_t p{};
-  p.name = name;
-  p.doc = doc;
-  p.type = VMFER_PARAM_INT;
-  p.default_int = def;
-  p.flags = VMFER_PARAM_HAS_MIN | (hi > lo ? VMFER_PARAM_HAS_MAX : 0u);
-  p.min = lo;
-  p.max = hi;
-  return p;
-}
-
 vmfer_param_desc_t string_param(const char *name, const char *def,
                                 const char *doc) {
   vmfer_param_desc_t p{};
@@ -51,18 +38,6 @@ vmfer_param_desc_t choice_param(const char *name, const char *def,
 const char *const kProgressChoices[] = {"auto", "line", "plain", "off"};
 const char *const kHerChoices[] = {"off", "future"};
 
-vmfer_param_desc_t float_param(const char *name, double def, double lo,
-                               const char *doc) {
-  vmfer_param_desc_t p{};
-  p.name = name;
-  p.doc = doc;
-  p.type = VMFER_PARAM_FLOAT;
-  p.default_float = def;
-  p.flags = VMFER_PARAM_HAS_MIN;
-  p.min = lo;
-  return p;
-}
-
 const std::vector<std::string> kSections = {
     "run", "replay", "env", "algorithm", "critic_sampler", "actor_sampler"};
 const std::vector<std::string> kTopLevel = {
@@ -83,24 +58,26 @@ std::string type_name(const toml::node &n) {
 
 const std::vector<vmfer_param_desc_t> &run_schema() {
   static const std::vector<vmfer_param_desc_t> s = {
-      int_param("seed", 0, 0, 0, "seed of every random generator of the run"),
-      int_param("steps", 10000, 1, 0, "environment steps of training"),
-      int_param("warmup_steps", 1000, 0, 0,
+      int_param("seed", 0, at_least(0),
+                "seed of every random generator of the run"),
+      int_param("steps", 10000, at_least(1), "environment steps of training"),
+      int_param("warmup_steps", 1000, at_least(0),
                 "initial steps with uniformly random actions and no updates"),
-      int_param("updates_per_step", 0, 0, 10000,
+      int_param("updates_per_step", 0, in_range(0, 10000),
                 "critic updates per environment step; 0 = the algorithm's own "
                 "(1 for TD3/SAC, G for REDQ)"),
-      int_param("batch_size", 256, 1, 65536, "transitions per minibatch"),
-      int_param("eval_every", 1000, 0, 0,
+      int_param("batch_size", 256, in_range(1, 65536),
+                "transitions per minibatch"),
+      int_param("eval_every", 1000, at_least(0),
                 "environment steps between evaluations; 0 = only at the end"),
-      int_param("eval_episodes", 10, 0, 100000,
+      int_param("eval_episodes", 10, in_range(0, 100000),
                 "episodes per evaluation (deterministic policy); 0 = none"),
-      int_param("log_every", 1000, 1, 0,
+      int_param("log_every", 1000, at_least(1),
                 "environment steps between rows of train.csv"),
-      int_param("checkpoint_every", 25000, 0, 0,
+      int_param("checkpoint_every", 25000, at_least(0),
                 "environment steps between checkpoints; 0 = only at the end "
                 "and when interrupted"),
-      int_param("threads", 1, 1, 256,
+      int_param("threads", 1, in_range(1, 256),
                 "compute threads an algorithm may use (td3, sac and redq: "
                 "the critics side by side; results do not depend on it)"),
       string_param("out", "",
@@ -114,12 +91,12 @@ const std::vector<vmfer_param_desc_t> &run_schema() {
 
 const std::vector<vmfer_param_desc_t> &replay_schema() {
   static const std::vector<vmfer_param_desc_t> s = {
-      int_param("capacity", 1000000, 1, 1e10,
+      int_param("capacity", 1000000, in_range(1, 1e10),
                 "transitions the replay ring holds before it overwrites"),
       choice_param("her", "off", kHerChoices, 2,
                    "hindsight relabelling of goal tasks: off, or future "
                    "(a goal achieved later in the same episode)"),
-      float_param("her_k", 4.0, 0.0,
+      float_param("her_k", 4.0, at_least(0.0),
                   "relabelled goals per real goal; relabel probability "
                   "1 - 1/(1 + her_k)"),
   };

@@ -1,3 +1,18 @@
+// host/core: the core of the host, which every command uses.
+//
+// Owns what comes from outside and what every command shares: plugin
+// discovery, loading and validation (loader, probe), the parameter schemas
+// and values (params) and the configuration they make (config, this header),
+// the live plugin instances and the host services they receive (instances,
+// services, guard, identity), seed derivation (seeds), the run folder's
+// files (run_files), the checkpoint file format (checkpoint), `vmfer
+// plugins` and `vmfer describe` (catalog).
+//
+// May include: abi/ (vmfer/*.h), the libraries it links (TOML++, zlib)
+// and itself ("core/..."); never the SDK, a plugin or another part of
+// host/. The commands (train/, check/, report/, sweep/, render/) include the
+// core, never the other way (host/CMakeLists.txt enforces it).
+//
 // The run configuration: TOML (TOML++) read from a file or the built-in
 // default, --set overrides, and resolution against the plugins' schemas.
 //

@@ -1,16 +1,9 @@
 #include "core/loader.hpp"
 
 #include <dlfcn.h>
-#include <fcntl.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -23,16 +16,6 @@
 namespace fs = std::filesystem;
 
 namespace vmfer::host {
-
-namespace {
-/// Seconds a library may take to load in its probe process:
-/// VMFER_LOAD_TIMEOUT, default 20.
-int probe_seconds() {
-  const char *v = std::getenv("VMFER_LOAD_TIMEOUT");
-  const int s = v ? std::atoi(v) : 0;
-  return s > 0 ? s : 20;
-}
-}  // namespace
 
 const char *kind_name(Kind kind) {
   switch (kind) {
@@ -289,7 +272,19 @@ std::string validate_descriptor(const vmfer_plugin_desc_t *d) {
   return "";
 }
 
+namespace {
+std::string &builtin_override() {
+  static std::string dir;
+  return dir;
+}
+}  // namespace
+
+void PluginSet::set_builtin_dir(const std::string &dir) {
+  builtin_override() = dir;
+}
+
 std::string PluginSet::builtin_dir() {
+  if (!builtin_override().empty()) return builtin_override();
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (ec) return {};
@@ -368,189 +363,6 @@ void PluginSet::stage(const char *what) const {
   std::fflush(stdout);
 }
 
-int PluginSet::probe_main(const std::vector<std::string> &paths) {
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    std::printf("lib %zu\n", i);
-    std::fflush(stdout);
-    // One set per library, never destroyed: each library is judged alone,
-    // as it would be loaded first, and nothing is unloaded.
-    auto *set = new PluginSet;
-    set->probing_ = true;
-    set->load_file(paths[i]);
-    for (const auto &r : set->refusals_) {
-      const std::string line = r.substr(r.find(": ") + 2);
-      std::printf("refused %s\n", line.c_str());
-    }
-    for (const auto &p : set->plugins_)
-      std::printf("id %s %s\n", kind_name(p.kind), p.id.c_str());
-    std::printf("done\n");
-    std::fflush(stdout);
-  }
-  std::_Exit(0);  // no deinit, no destructors: the process is thrown away
-}
-
-bool PluginSet::needs_probe(const std::string &path) const {
-  if (probing_ || !probe_others_) return false;
-  std::error_code ec;
-  const std::string builtin = builtin_dir();
-  return builtin.empty() ||
-         fs::weakly_canonical(fs::path(path).parent_path(), ec) !=
-             fs::weakly_canonical(builtin, ec);
-}
-
-namespace {
-
-/// What one probe child reported: the finished libraries in order, and how
-/// the child ended while it loaded the next one ("" when it finished all).
-struct ChildReport {
-  std::vector<PluginSet::Probed> finished;
-  std::string failure;
-};
-
-ChildReport run_probe_child(const std::vector<std::string> &paths,
-                            int seconds) {
-  ChildReport report;
-  int fds[2];
-  if (pipe(fds) != 0) {  // cannot probe: load as before
-    report.finished.resize(paths.size());
-    return report;
-  }
-  const pid_t pid = fork();
-  if (pid < 0) {
-    close(fds[0]);
-    close(fds[1]);
-    report.finished.resize(paths.size());
-    return report;
-  }
-  if (pid == 0) {
-    dup2(fds[1], STDOUT_FILENO);
-    close(fds[0]);
-    close(fds[1]);
-    const int null = open("/dev/null", O_WRONLY);
-    if (null >= 0) dup2(null, STDERR_FILENO);
-    // Under AddressSanitizer, let a crash end the probe by its signal.
-    const char *asan = std::getenv("ASAN_OPTIONS");
-    const std::string opts =
-        std::string(asan ? asan : "") +
-        ":handle_segv=0:handle_sigbus=0:handle_sigfpe=0:handle_sigill=0";
-    setenv("ASAN_OPTIONS", opts.c_str(), 1);
-    const std::string exe = fs::read_symlink("/proc/self/exe").string();
-    std::vector<char *> argv{const_cast<char *>(exe.c_str()),
-                             const_cast<char *>("__probe-library")};
-    for (const auto &p : paths) argv.push_back(const_cast<char *>(p.c_str()));
-    argv.push_back(nullptr);
-    execv(exe.c_str(), argv.data());
-    _exit(127);
-  }
-  close(fds[1]);
-
-  // Each library has `seconds` from the moment the child starts it.
-  using clock = std::chrono::steady_clock;
-  auto deadline = clock::now() + std::chrono::seconds(seconds);
-  std::string pending, last_stage = "dlopen";
-  PluginSet::Probed current;
-  bool hung = false;
-  const auto take = [&](const std::string &line) {
-    if (line.rfind("lib ", 0) == 0) {
-      current = {};
-      last_stage = "dlopen";
-      deadline = clock::now() + std::chrono::seconds(seconds);
-    } else if (line.rfind("stage ", 0) == 0) {
-      last_stage = line.substr(6);
-    } else if (line.rfind("refused ", 0) == 0) {
-      if (current.why.empty()) current.why = line.substr(8);
-    } else if (line.rfind("id ", 0) == 0) {
-      current.ids.push_back(line.substr(3));  // "kind id"
-    } else if (line == "done") {
-      report.finished.push_back(current);
-    }
-  };
-  for (;;) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
-                          deadline - clock::now())
-                          .count();
-    if (left <= 0) {
-      hung = true;
-      break;
-    }
-    pollfd p{fds[0], POLLIN, 0};
-    if (poll(&p, 1, int(std::min<long long>(left, 1000))) <= 0) continue;
-    char buf[4096];
-    const ssize_t n = read(fds[0], buf, sizeof buf);
-    if (n <= 0) break;
-    pending.append(buf, std::size_t(n));
-    for (std::size_t nl; (nl = pending.find('\n')) != std::string::npos;) {
-      take(pending.substr(0, nl));
-      pending.erase(0, nl + 1);
-    }
-  }
-  close(fds[0]);
-  if (hung) kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (report.finished.size() >= paths.size()) return report;
-
-  const std::string where = " in " + last_stage +
-                            " (probed in a child "
-                            "process; not loaded)";
-  if (hung)
-    report.failure = "hung for " + std::to_string(seconds) + " s" + where;
-  else if (WIFSIGNALED(status))
-    report.failure = std::string("crashed with signal ") +
-                     std::to_string(WTERMSIG(status)) + " (" +
-                     strsignal(WTERMSIG(status)) + ")" + where;
-  else
-    report.failure = "exited" + where;
-  return report;
-}
-
-}  // namespace
-
-void PluginSet::probe_all(const std::vector<std::string> &paths) {
-  std::vector<std::string> todo;
-  for (const auto &p : paths)
-    if (!probed_.count(p) &&
-        std::find(todo.begin(), todo.end(), p) == todo.end())
-      todo.push_back(p);
-  std::size_t next = 0;
-  while (next < todo.size()) {
-    const std::vector<std::string> rest(todo.begin() + long(next), todo.end());
-    ChildReport r = run_probe_child(rest, probe_seconds());
-    for (std::size_t k = 0; k < r.finished.size(); ++k)
-      probed_[rest[k]] = std::move(r.finished[k]);
-    next += r.finished.size();
-    if (r.failure.empty()) continue;
-    // The child ended in this library. When others were loaded before it
-    // in the same process, it is judged again alone, so that a library is
-    // never blamed for what an earlier one did.
-    const std::string &failed = rest[r.finished.size()];
-    if (!r.finished.empty()) {
-      ChildReport alone = run_probe_child({failed}, probe_seconds());
-      probed_[failed] = alone.failure.empty() && !alone.finished.empty()
-                            ? std::move(alone.finished[0])
-                            : Probed{alone.failure, {}};
-    } else {
-      probed_[failed] = Probed{r.failure, {}};
-    }
-    ++next;
-  }
-}
-
-std::string PluginSet::probe(const std::string &path) {
-  probe_all({path});
-  const Probed &p = probed_.at(path);
-  if (!p.why.empty()) return p.why;
-  for (const auto &kind_id : p.ids) {
-    const std::string id = kind_id.substr(kind_id.find(' ') + 1);
-    for (const auto &q : plugins_)
-      if (q.id == id)
-        return kind_id.substr(0, kind_id.find(' ')) + " '" + id +
-               "' is also offered by " + q.library->path +
-               ", which comes first (ids must be unique); not loaded";
-  }
-  return "";
-}
-
 void PluginSet::load_file(const std::string &path_in) {
   std::error_code ec;
   const std::string path =
@@ -566,23 +378,32 @@ void PluginSet::load_file(const std::string &path_in) {
     const std::string why = probe(path);
     if (!why.empty()) return refuse(why);
   }
-  stage("dlopen");
-
   auto lib = std::make_unique<Library>();
   lib->path = path;
+  std::string why = open_library(*lib);
+  if (!why.empty()) return refuse(why);
+  // Collect and validate every descriptor before accepting any.
+  std::vector<Plugin> found;
+  why = collect_plugins(*lib, found);
+  if (!why.empty()) return refuse(why);
+  if (found.empty()) return refuse("offers no plugin of any known kind");
+  accept_plugins(found);
+  libraries_.push_back(std::move(lib));
+}
+
+std::string PluginSet::open_library(Library &lib) const {
+  stage("dlopen");
   dlerror();
-  lib->handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (!lib->handle) {
+  lib.handle = dlopen(lib.path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!lib.handle) {
     const char *e = dlerror();
-    return refuse(std::string("cannot be loaded: ") +
-                  (e ? e : "unknown error"));
+    return std::string("cannot be loaded: ") + (e ? e : "unknown error");
   }
-  lib->entry = static_cast<const vmfer_entry_t *>(
-      dlsym(lib->handle, VMFER_ENTRY_SYMBOL));
-  if (!lib->entry)
-    return refuse("no '" VMFER_ENTRY_SYMBOL
-                  "' symbol: not a vmfer plugin library");
-  const vmfer_version_t v = lib->entry->abi_version;
+  lib.entry =
+      static_cast<const vmfer_entry_t *>(dlsym(lib.handle, VMFER_ENTRY_SYMBOL));
+  if (!lib.entry)
+    return "no '" VMFER_ENTRY_SYMBOL "' symbol: not a vmfer plugin library";
+  const vmfer_version_t v = lib.entry->abi_version;
   const std::string versions = "library ABI " + std::to_string(v.major) + "." +
                                std::to_string(v.minor) + "." +
                                std::to_string(v.patch) + ", host ABI " +
@@ -590,25 +411,27 @@ void PluginSet::load_file(const std::string &path_in) {
                                std::to_string(VMFER_ABI_VERSION_MINOR) + "." +
                                std::to_string(VMFER_ABI_VERSION_PATCH);
   if (v.major != VMFER_ABI_VERSION_MAJOR)
-    return refuse("incompatible ABI major version (" + versions + ")");
+    return "incompatible ABI major version (" + versions + ")";
   if (v.minor > VMFER_ABI_VERSION_MINOR)
-    return refuse("built for a newer ABI minor version than this host (" +
-                  versions + ")");
-  if (!lib->entry->init || !lib->entry->deinit || !lib->entry->get_factory)
-    return refuse("entry has a NULL init, deinit or get_factory");
+    return "built for a newer ABI minor version than this host (" + versions +
+           ")";
+  if (!lib.entry->init || !lib.entry->deinit || !lib.entry->get_factory)
+    return "entry has a NULL init, deinit or get_factory";
 
   char error[VMFER_ERROR_BUFFER_SIZE] = {0};
   stage("init");
-  const int32_t st = lib->entry->init(path.c_str(), error, sizeof error);
+  const int32_t st = lib.entry->init(lib.path.c_str(), error, sizeof error);
   if (st != VMFER_OK) {
     error[sizeof error - 1] = '\0';
-    return refuse("init failed (status " + std::to_string(st) +
-                  "): " + (error[0] ? error : "no message"));
+    return "init failed (status " + std::to_string(st) +
+           "): " + (error[0] ? error : "no message");
   }
-  lib->initialized = true;
+  lib.initialized = true;
+  return "";
+}
 
-  // Collect and validate every descriptor before accepting any.
-  std::vector<Plugin> found;
+std::string PluginSet::collect_plugins(const Library &lib,
+                                       std::vector<Plugin> &found) const {
   struct KindInfo {
     Kind kind;
     const char *factory_id;
@@ -618,42 +441,44 @@ void PluginSet::load_file(const std::string &path_in) {
         KindInfo{Kind::Algorithm, VMFER_ALGORITHM_FACTORY_ID},
         KindInfo{Kind::Sampler, VMFER_SAMPLER_FACTORY_ID}}) {
     stage(("get_factory(\"" + std::string(k.factory_id) + "\")").c_str());
-    const void *factory = lib->entry->get_factory(k.factory_id);
+    const void *factory = lib.entry->get_factory(k.factory_id);
     if (!factory) continue;
     if (!factory_complete(k.kind, factory))
-      return refuse(std::string(k.factory_id) +
-                    " factory has a NULL count, descriptor or create");
+      return std::string(k.factory_id) +
+             " factory has a NULL count, descriptor or create";
     stage((std::string(k.factory_id) + " count and descriptors").c_str());
     const uint32_t count = factory_count(k.kind, factory);
     if (count > 4096)
-      return refuse(std::string(k.factory_id) + " factory reports " +
-                    std::to_string(count) + " plugins");
+      return std::string(k.factory_id) + " factory reports " +
+             std::to_string(count) + " plugins";
     for (uint32_t i = 0; i < count; ++i) {
       const vmfer_plugin_desc_t *d = factory_descriptor(k.kind, factory, i);
       const std::string why = validate_descriptor(d);
       if (!why.empty())
-        return refuse(std::string(kind_name(k.kind)) + " descriptor " +
-                      std::to_string(i) + ": " + why);
-      found.push_back(Plugin{k.kind, d->id, d, factory, lib.get()});
+        return std::string(kind_name(k.kind)) + " descriptor " +
+               std::to_string(i) + ": " + why;
+      found.push_back(Plugin{k.kind, d->id, d, factory, &lib});
     }
   }
-  if (found.empty()) return refuse("offers no plugin of any known kind");
+  return "";
+}
 
-  for (auto &p : found) {
+void PluginSet::accept_plugins(const std::vector<Plugin> &found) {
+  for (const auto &p : found) {
     const Plugin *clash = nullptr;
     for (const auto &q : plugins_)
       if (q.id == p.id) clash = &q;
     for (const auto &q : found)
       if (&q != &p && q.id == p.id && &q < &p) clash = &q;
     if (clash) {
-      refuse(std::string(kind_name(p.kind)) + " '" + p.id +
-             "' is also offered by " + clash->library->path +
-             "; ids must be unique, the first one is kept");
+      refusals_.push_back(p.library->path + ": " + kind_name(p.kind) + " '" +
+                          p.id + "' is also offered by " +
+                          clash->library->path +
+                          "; ids must be unique, the first one is kept");
       continue;
     }
     plugins_.push_back(p);
   }
-  libraries_.push_back(std::move(lib));
 }
 
 const Plugin *PluginSet::find(Kind kind, const std::string &id) const {

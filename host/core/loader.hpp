@@ -70,8 +70,13 @@ class PluginSet {
   /// since the probe re-runs the vmfer executable).
   void set_probing(bool on) { probe_others_ = on; }
 
-  /// The folder of built-in plugins, relative to the running executable.
+  /// The folder of built-in plugins, relative to the running executable
+  /// (or the folder given to set_builtin_dir()).
   static std::string builtin_dir();
+  /// Makes `dir` the built-in folder ("" goes back to the one relative to
+  /// the executable): for a program other than vmfer embedding the loader
+  /// (the Python module, whose executable is python3).
+  static void set_builtin_dir(const std::string &dir);
   /// The per-user plugin folder, searched after the built-in one when it
   /// exists: $XDG_DATA_HOME/vmfer/plugins (default
   /// ~/.local/share/vmfer/plugins); "" without a usable home.
@@ -91,6 +96,15 @@ class PluginSet {
 
  private:
   void load_file(const std::string &path);
+  /// The steps of load_file() once the library may load here, each
+  /// returning why it is refused ("" when it goes on): dlopen, the entry
+  /// symbol, the ABI version and init(); then every factory's descriptors,
+  /// validated, into found. accept_plugins() keeps those whose ids are free
+  /// and refuses the others.
+  std::string open_library(Library &lib) const;
+  std::string collect_plugins(const Library &lib,
+                              std::vector<Plugin> &found) const;
+  void accept_plugins(const std::vector<Plugin> &found);
   /// The library files a path stands for, canonical, in loading order.
   static std::vector<std::string> libraries_of(const std::string &path);
   /// Whether a library is probed before it loads here (outside the

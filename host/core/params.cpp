@@ -122,9 +122,6 @@ const ParamValue &must(const ResolvedParams &r, const std::string &name) {
 }
 }  // namespace
 
-bool ResolvedParams::boolean(const std::string &n) const {
-  return must(*this, n).i;
-}
 int64_t ResolvedParams::integer(const std::string &n) const {
   return must(*this, n).i;
 }
@@ -133,10 +130,6 @@ double ResolvedParams::real(const std::string &n) const {
 }
 const std::string &ResolvedParams::string(const std::string &n) const {
   return must(*this, n).s;
-}
-const std::vector<int64_t> &ResolvedParams::int_list(
-    const std::string &n) const {
-  return must(*this, n).list;
 }
 
 void ResolvedParams::to_toml(toml::table &out) const {
@@ -190,6 +183,37 @@ std::string where(const toml::source_region &src) {
          std::to_string(src.begin.column);
 }
 
+namespace {
+vmfer_param_desc_t ranged_param(const char *name, int32_t type,
+                                ParamRange range, const char *doc) {
+  vmfer_param_desc_t p{};
+  p.name = name;
+  p.doc = doc;
+  p.type = type;
+  p.flags = VMFER_PARAM_HAS_MIN;
+  p.min = range.min;
+  if (range.max) {
+    p.flags |= VMFER_PARAM_HAS_MAX;
+    p.max = *range.max;
+  }
+  return p;
+}
+}  // namespace
+
+vmfer_param_desc_t int_param(const char *name, int64_t def, ParamRange range,
+                             const char *doc) {
+  vmfer_param_desc_t p = ranged_param(name, VMFER_PARAM_INT, range, doc);
+  p.default_int = def;
+  return p;
+}
+
+vmfer_param_desc_t float_param(const char *name, double def, ParamRange range,
+                               const char *doc) {
+  vmfer_param_desc_t p = ranged_param(name, VMFER_PARAM_FLOAT, range, doc);
+  p.default_float = def;
+  return p;
+}
+
 std::string describe_type(const vmfer_param_desc_t &p) {
   switch (p.type) {
     case VMFER_PARAM_BOOL:
@@ -229,6 +253,151 @@ std::string describe_default(const vmfer_param_desc_t &p) {
   }
 }
 
+namespace {
+
+/// Throws ConfigError for the first key of table that the schema lacks,
+/// with the closest valid key.
+void reject_unknown_keys(const std::vector<std::string> &names,
+                         const toml::table &table, const std::string &section,
+                         const std::string &owner,
+                         const std::vector<std::string> &ignore) {
+  for (const auto &[key, node] : table) {
+    const std::string k(key.str());
+    if (std::find(ignore.begin(), ignore.end(), k) != ignore.end()) continue;
+    if (std::find(names.begin(), names.end(), k) != names.end()) continue;
+    std::string msg =
+        where(key) + ": [" + section + "] unknown key '" + k + "' for " + owner;
+    const std::string c = closest(k, names);
+    if (!c.empty())
+      msg += "; did you mean '" + c + "'?";
+    else if (names.empty())
+      msg += ", which takes no parameters";
+    else
+      msg += "; valid keys: " + join(names, ", ");
+    throw ConfigError(msg);
+  }
+}
+
+/// The schema's default for p.
+ParamValue default_value(const vmfer_param_desc_t &p) {
+  ParamValue v;
+  v.name = p.name;
+  v.type = p.type;
+  v.i = p.default_int;
+  v.f = p.default_float;
+  if (p.default_string) v.s = p.default_string;
+  if (p.type == VMFER_PARAM_INT_LIST && p.default_list)
+    v.list.assign(p.default_list, p.default_list + p.default_list_count);
+  return v;
+}
+
+/// Whether x lies outside p's bounds (those its flags declare).
+bool out_of_range(const vmfer_param_desc_t &p, double x) {
+  return ((p.flags & VMFER_PARAM_HAS_MIN) && x < p.min) ||
+         ((p.flags & VMFER_PARAM_HAS_MAX) && x > p.max);
+}
+
+/// The integers of "256,256", the string form of INT_LIST values that
+/// configurations written before the type existed have. prefix starts the
+/// message of a malformed text.
+std::vector<int64_t> list_from_text(const std::string &text,
+                                    const std::string &prefix) {
+  std::vector<int64_t> list;
+  std::size_t at = 0;
+  while (at <= text.size() && !text.empty()) {
+    const std::size_t comma = std::min(text.find(',', at), text.size());
+    const std::string item = text.substr(at, comma - at);
+    std::size_t used = 0;
+    long long x = 0;
+    try {
+      x = std::stoll(item, &used);
+    } catch (const std::exception &) {
+      used = 0;
+    }
+    if (used == 0 || item.find_first_not_of(" ", used) != std::string::npos)
+      throw ConfigError(prefix + ", got \"" + text +
+                        "\" (write a list, e.g. [256, 256])");
+    list.push_back(x);
+    at = comma + 1;
+  }
+  return list;
+}
+
+/// An INT_LIST value: an array of integers, or the older string form.
+std::vector<int64_t> read_int_list(const vmfer_param_desc_t &p,
+                                   const toml::node &node,
+                                   const std::string &prefix) {
+  std::vector<int64_t> list;
+  if (const toml::array *a = node.as_array()) {
+    for (const toml::node &e : *a) {
+      if (!e.is_integer())
+        throw ConfigError(prefix + ", got an element that is " + type_of(e));
+      list.push_back(e.as_integer()->get());
+    }
+  } else if (node.is_string()) {
+    list = list_from_text(node.as_string()->get(), prefix);
+  } else {
+    throw ConfigError(prefix + ", got " + type_of(node));
+  }
+  if (list.size() > VMFER_PARAM_MAX_LIST)
+    throw ConfigError(prefix + ", got " + std::to_string(list.size()) +
+                      " elements (at most " +
+                      std::to_string(VMFER_PARAM_MAX_LIST) + ")");
+  for (int64_t x : list)
+    if (out_of_range(p, static_cast<double>(x)))
+      throw ConfigError(prefix + ", got an element " + std::to_string(x));
+  return list;
+}
+
+/// Reads the configuration's node for p into v, checked against p's type,
+/// range and choices. Throws ConfigError naming where the node is.
+void read_value(const vmfer_param_desc_t &p, const toml::node &node,
+                const std::string &section, ParamValue &v) {
+  const std::string prefix = where(node) + ": [" + section + "] " + p.name +
+                             ": expected " + describe_type(p);
+  switch (p.type) {
+    case VMFER_PARAM_BOOL:
+      if (!node.is_boolean())
+        throw ConfigError(prefix + ", got " + type_of(node));
+      v.i = node.as_boolean()->get() ? 1 : 0;
+      break;
+    case VMFER_PARAM_INT:
+      if (!node.is_integer())
+        throw ConfigError(prefix + ", got " + type_of(node));
+      v.i = node.as_integer()->get();
+      if (out_of_range(p, static_cast<double>(v.i)))
+        throw ConfigError(prefix + ", got " + std::to_string(v.i));
+      break;
+    case VMFER_PARAM_FLOAT:
+      if (node.is_integer())
+        v.f = static_cast<double>(node.as_integer()->get());
+      else if (node.is_floating_point())
+        v.f = node.as_floating_point()->get();
+      else
+        throw ConfigError(prefix + ", got " + type_of(node));
+      if (!std::isfinite(v.f) || out_of_range(p, v.f))
+        throw ConfigError(prefix + ", got " + number(v.f));
+      break;
+    case VMFER_PARAM_INT_LIST:
+      v.list = read_int_list(p, node, prefix);
+      break;
+    case VMFER_PARAM_STRING:
+    case VMFER_PARAM_CHOICE: {
+      if (!node.is_string())
+        throw ConfigError(prefix + ", got " + type_of(node));
+      v.s = node.as_string()->get();
+      if (p.type != VMFER_PARAM_CHOICE) break;
+      std::vector<std::string> c(p.choices, p.choices + p.choice_count);
+      if (std::find(c.begin(), c.end(), v.s) == c.end())
+        throw ConfigError(prefix + ", got \"" + v.s + "\"" +
+                          did_you_mean(v.s, c));
+      break;
+    }
+  }
+}
+
+}  // namespace
+
 ResolvedParams resolve_params(const vmfer_param_desc_t *schema, uint32_t count,
                               const toml::table *table,
                               const std::string &section,
@@ -236,133 +405,14 @@ ResolvedParams resolve_params(const vmfer_param_desc_t *schema, uint32_t count,
                               const std::vector<std::string> &ignore) {
   std::vector<std::string> names;
   for (uint32_t i = 0; i < count; ++i) names.push_back(schema[i].name);
-
-  if (table) {
-    for (const auto &[key, node] : *table) {
-      const std::string k(key.str());
-      if (std::find(ignore.begin(), ignore.end(), k) != ignore.end()) continue;
-      if (std::find(names.begin(), names.end(), k) == names.end()) {
-        std::string msg = where(key) + ": [" + section + "] unknown key '" + k +
-                          "' for " + owner;
-        const std::string c = closest(k, names);
-        if (!c.empty())
-          msg += "; did you mean '" + c + "'?";
-        else if (names.empty())
-          msg += ", which takes no parameters";
-        else
-          msg += "; valid keys: " + join(names, ", ");
-        throw ConfigError(msg);
-      }
-    }
-  }
+  if (table) reject_unknown_keys(names, *table, section, owner, ignore);
 
   ResolvedParams out;
   for (uint32_t i = 0; i < count; ++i) {
     const vmfer_param_desc_t &p = schema[i];
-    ParamValue v;
-    v.name = p.name;
-    v.type = p.type;
-    v.i = p.default_int;
-    v.f = p.default_float;
-    if (p.default_string) v.s = p.default_string;
-    if (p.type == VMFER_PARAM_INT_LIST && p.default_list)
-      v.list.assign(p.default_list, p.default_list + p.default_list_count);
-    const toml::node *node = table ? table->get(p.name) : nullptr;
-    if (node) {
-      const std::string prefix = where(*node) + ": [" + section + "] " +
-                                 p.name + ": expected " + describe_type(p);
-      const bool lo = p.flags & VMFER_PARAM_HAS_MIN,
-                 hi = p.flags & VMFER_PARAM_HAS_MAX;
-      auto out_of_range = [&](double x) {
-        return (lo && x < p.min) || (hi && x > p.max);
-      };
-      switch (p.type) {
-        case VMFER_PARAM_BOOL:
-          if (!node->is_boolean())
-            throw ConfigError(prefix + ", got " + type_of(*node));
-          v.i = node->as_boolean()->get() ? 1 : 0;
-          break;
-        case VMFER_PARAM_INT: {
-          if (!node->is_integer())
-            throw ConfigError(prefix + ", got " + type_of(*node));
-          v.i = node->as_integer()->get();
-          if (out_of_range(static_cast<double>(v.i)))
-            throw ConfigError(prefix + ", got " + std::to_string(v.i));
-          break;
-        }
-        case VMFER_PARAM_FLOAT: {
-          if (node->is_integer())
-            v.f = static_cast<double>(node->as_integer()->get());
-          else if (node->is_floating_point())
-            v.f = node->as_floating_point()->get();
-          else
-            throw ConfigError(prefix + ", got " + type_of(*node));
-          if (!std::isfinite(v.f) || out_of_range(v.f))
-            throw ConfigError(prefix + ", got " + number(v.f));
-          break;
-        }
-        case VMFER_PARAM_INT_LIST: {
-          // An array of integers; a string of comma-separated integers
-          // ("256,256") is read too, as configurations written before the
-          // type existed have it.
-          std::vector<int64_t> list;
-          if (const toml::array *a = node->as_array()) {
-            for (const toml::node &e : *a) {
-              if (!e.is_integer())
-                throw ConfigError(prefix + ", got an element that is " +
-                                  type_of(e));
-              list.push_back(e.as_integer()->get());
-            }
-          } else if (node->is_string()) {
-            const std::string text = node->as_string()->get();
-            std::size_t at = 0;
-            while (at <= text.size() && !text.empty()) {
-              const std::size_t comma =
-                  std::min(text.find(',', at), text.size());
-              const std::string item = text.substr(at, comma - at);
-              std::size_t used = 0;
-              long long x = 0;
-              try {
-                x = std::stoll(item, &used);
-              } catch (const std::exception &) {
-                used = 0;
-              }
-              if (used == 0 ||
-                  item.find_first_not_of(" ", used) != std::string::npos)
-                throw ConfigError(prefix + ", got \"" + text +
-                                  "\" (write a list, e.g. [256, 256])");
-              list.push_back(x);
-              at = comma + 1;
-            }
-          } else {
-            throw ConfigError(prefix + ", got " + type_of(*node));
-          }
-          if (list.size() > VMFER_PARAM_MAX_LIST)
-            throw ConfigError(prefix + ", got " + std::to_string(list.size()) +
-                              " elements (at most " +
-                              std::to_string(VMFER_PARAM_MAX_LIST) + ")");
-          for (int64_t x : list)
-            if (out_of_range(static_cast<double>(x)))
-              throw ConfigError(prefix + ", got an element " +
-                                std::to_string(x));
-          v.list = std::move(list);
-          break;
-        }
-        case VMFER_PARAM_STRING:
-        case VMFER_PARAM_CHOICE: {
-          if (!node->is_string())
-            throw ConfigError(prefix + ", got " + type_of(*node));
-          v.s = node->as_string()->get();
-          if (p.type == VMFER_PARAM_CHOICE) {
-            std::vector<std::string> c(p.choices, p.choices + p.choice_count);
-            if (std::find(c.begin(), c.end(), v.s) == c.end())
-              throw ConfigError(prefix + ", got \"" + v.s + "\"" +
-                                did_you_mean(v.s, c));
-          }
-          break;
-        }
-      }
-    }
+    ParamValue v = default_value(p);
+    if (const toml::node *node = table ? table->get(p.name) : nullptr)
+      read_value(p, *node, section, v);
     out.values.push_back(std::move(v));
   }
   return out;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,11 +32,11 @@ class ResolvedParams {
   std::vector<ParamValue> values;
 
   const ParamValue *get(const std::string &name) const;
-  bool boolean(const std::string &name) const;
+  /// The value of a parameter the host reads itself; throws logic_error for
+  /// a name its schema does not have.
   int64_t integer(const std::string &name) const;
   double real(const std::string &name) const;
   const std::string &string(const std::string &name) const;
-  const std::vector<int64_t> &int_list(const std::string &name) const;
 
   /// The C reader over these values; valid while this object lives.
   const vmfer_params_t *reader() const { return &reader_; }
@@ -63,7 +64,26 @@ ResolvedParams resolve_params(const vmfer_param_desc_t *schema, uint32_t count,
                               const std::string &owner,
                               const std::vector<std::string> &ignore);
 
-/// "float in [0, 1]", "int >= 1", "one of a, b", ...
+/// The range of a numeric entry of the host's own schemas (config.cpp): an
+/// inclusive minimum and an inclusive maximum, or none (unbounded above).
+struct ParamRange {
+  double min = 0;
+  std::optional<double> max;
+};
+/// [min, +inf): "int >= min".
+inline ParamRange at_least(double min) { return {min, std::nullopt}; }
+/// [min, max]: "int in [min, max]"; a range of one value when min == max.
+inline ParamRange in_range(double min, double max) { return {min, max}; }
+
+/// Entries of the host's own schemas. The range sets VMFER_PARAM_HAS_MIN
+/// and, when it has a maximum, VMFER_PARAM_HAS_MAX; without one, max stays 0
+/// and carries no meaning (vmfer/params.h).
+vmfer_param_desc_t int_param(const char *name, int64_t def, ParamRange range,
+                             const char *doc);
+vmfer_param_desc_t float_param(const char *name, double def, ParamRange range,
+                               const char *doc);
+
+/// "float in [0, 1]", "int >= 1" (no maximum), "one of a, b", ...
 std::string describe_type(const vmfer_param_desc_t &p);
 /// The default as the user would write it in TOML.
 std::string describe_default(const vmfer_param_desc_t &p);

@@ -62,17 +62,9 @@ const vmfer_env_render_t &render_extension(const EnvHandle &env) {
   return *ext;
 }
 
-}  // namespace
-
-uint32_t render_stride(double step_seconds, double fps) {
-  constexpr double kMaxStride = 1e6;
-  const double wanted = std::round(1.0 / (fps * step_seconds));
-  const double shortest = std::ceil(kMinFrameSeconds / step_seconds - 1e-9);
-  const double k = std::clamp(std::max(wanted, shortest), 1.0, kMaxStride);
-  return uint32_t(k);
-}
-
-int render_command(const RenderOptions &opt) {
+/// The file `vmfer render` writes, once the options are checked. Throws
+/// ConfigError.
+std::string checked_output(const RenderOptions &opt) {
   const fs::path dir(opt.run_dir);
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
@@ -95,8 +87,119 @@ int render_command(const RenderOptions &opt) {
                       ": vmfer render writes an animated WebP; name the "
                       "file *" +
                       kRenderExtension);
+  return out;
+}
 
-  const Document doc = load_document(config_file.string(), {});
+/// The episodes of one render: the policy acting in the environment, and
+/// the animation of what the environment draws.
+class Episodes {
+ public:
+  Episodes(EnvHandle &env, AlgorithmHandle &alg, const vmfer_env_render_t &ext,
+           uint32_t width, uint32_t height, uint32_t stride, double dt)
+      : env_(env),
+        alg_(alg),
+        ext_(ext),
+        width_(width),
+        height_(height),
+        stride_(stride),
+        dt_(dt),
+        obs_dim_(env.spec().obs_dim),
+        goal_dim_(env.spec().goal_dim),
+        writer_(width, height),
+        frame_(std::size_t(width) * height * 3),
+        obs_(obs_dim_),
+        alg_obs_(obs_dim_ + goal_dim_),
+        action_(env.spec().action_dim),
+        achieved_(goal_dim_),
+        desired_(goal_dim_) {}
+
+  /// Runs episode e (of `of`), seeded as evaluation episode e, its first
+  /// frame at `clock` seconds, and prints a line about it. Returns its
+  /// length in steps.
+  uint64_t run(unsigned e, unsigned of, uint64_t seed, double clock) {
+    env_.reset(derive(seed, kEvalEpisode, e), obs_.data());
+    observe();
+    const uint64_t frames_before = writer_.frames();
+    draw(clock);
+    double ret = 0;
+    uint64_t len = 0;
+    for (;;) {
+      alg_.act(1, alg_obs_.data(), true, action_.data());
+      const vmfer_step_result_t r = env_.step(action_.data(), obs_.data());
+      observe();
+      ret += r.reward;
+      ++len;
+      const bool end = r.terminated || r.truncated ||
+                       len >= 100 * uint64_t(env_.spec().max_episode_steps);
+      if (len % stride_ == 0 || end) draw(clock + double(len) * dt_);
+      if (end) break;
+    }
+    std::string success;
+    if (goal_dim_) {
+      float s = 0;
+      env_.is_success(1, achieved_.data(), desired_.data(), &s);
+      success = s > 0.5f ? ", success" : ", no success";
+    }
+    std::printf("episode %u/%u: return %.2f, %llu steps%s, %llu frames\n",
+                e + 1, of, ret, (unsigned long long)len, success.c_str(),
+                (unsigned long long)(writer_.frames() - frames_before));
+    std::fflush(stdout);
+    return len;
+  }
+
+  AnimationWriter &writer() { return writer_; }
+
+ private:
+  /// Draws the current state as the frame starting at t seconds (unless a
+  /// frame already starts in that millisecond).
+  void draw(double t) {
+    const int64_t ms = std::llround(1000.0 * t);
+    if (ms <= last_ms_) return;
+    const int32_t st = ext_.render(env_.raw(), width_, height_, frame_.data());
+    if (st == VMFER_ERROR_UNSUPPORTED)
+      throw RunError(env_.who().name() + " cannot render on this machine: " +
+                     bounded(env_.raw()->last_error(env_.raw())));
+    if (st != VMFER_OK)
+      throw RunError(env_.who().name() + ": render failed (" + status_name(st) +
+                     "): " + bounded(env_.raw()->last_error(env_.raw())));
+    writer_.add(frame_.data(), ms);
+    last_ms_ = ms;
+  }
+
+  /// The algorithm sees the observation with the desired goal appended.
+  void observe() {
+    std::copy(obs_.begin(), obs_.end(), alg_obs_.begin());
+    if (!goal_dim_) return;
+    env_.goals(achieved_.data(), desired_.data());
+    std::copy(desired_.begin(), desired_.end(), alg_obs_.begin() + obs_dim_);
+  }
+
+  EnvHandle &env_;
+  AlgorithmHandle &alg_;
+  const vmfer_env_render_t &ext_;
+  const uint32_t width_, height_, stride_;
+  const double dt_;
+  const uint32_t obs_dim_, goal_dim_;
+  AnimationWriter writer_;
+  std::vector<uint8_t> frame_;
+  int64_t last_ms_ = -1;
+  std::vector<float> obs_, alg_obs_, action_, achieved_, desired_;
+};
+
+}  // namespace
+
+uint32_t render_stride(double step_seconds, double fps) {
+  constexpr double kMaxStride = 1e6;
+  const double wanted = std::round(1.0 / (fps * step_seconds));
+  const double shortest = std::ceil(kMinFrameSeconds / step_seconds - 1e-9);
+  const double k = std::clamp(std::max(wanted, shortest), 1.0, kMaxStride);
+  return uint32_t(k);
+}
+
+int render_command(const RenderOptions &opt) {
+  const std::string out = checked_output(opt);
+  const Document doc =
+      load_document((fs::path(opt.run_dir) / "config.toml").string(), {});
   PluginSet plugins;
   plugins.discover(plugin_paths(doc));
   for (const auto &r : plugins.refusals())
@@ -121,8 +224,6 @@ int render_command(const RenderOptions &opt) {
                       algorithm_setup(config, env.spec()), alg_svc);
   restore_algorithm(opt.run_dir, alg);
 
-  const vmfer_env_spec_t &spec = env.spec();
-  const uint32_t obs_dim = spec.obs_dim, goal_dim = spec.goal_dim;
   const double dt = info.step_seconds;
   const uint32_t stride = render_stride(dt, opt.fps);
   const uint64_t seed = uint64_t(config.run.integer("seed"));
@@ -134,68 +235,13 @@ int render_command(const RenderOptions &opt) {
                width, height, stride, stride == 1 ? "" : "s",
                1.0 / (stride * dt));
 
-  AnimationWriter writer(width, height);
-  std::vector<uint8_t> frame(std::size_t(width) * height * 3);
-  int64_t last_ms = -1;
-  // Draws the current state as the frame starting at t seconds (unless a
-  // frame already starts in that millisecond).
-  const auto draw = [&](double t) {
-    const int64_t ms = std::llround(1000.0 * t);
-    if (ms <= last_ms) return;
-    const int32_t st = ext.render(env.raw(), width, height, frame.data());
-    if (st == VMFER_ERROR_UNSUPPORTED)
-      throw RunError(env.who().name() + " cannot render on this machine: " +
-                     bounded(env.raw()->last_error(env.raw())));
-    if (st != VMFER_OK)
-      throw RunError(env.who().name() + ": render failed (" + status_name(st) +
-                     "): " + bounded(env.raw()->last_error(env.raw())));
-    writer.add(frame.data(), ms);
-    last_ms = ms;
-  };
-
-  std::vector<float> obs(obs_dim), alg_obs(obs_dim + goal_dim);
-  std::vector<float> action(spec.action_dim), achieved(goal_dim),
-      desired(goal_dim);
-  // The algorithm sees the observation with the desired goal appended.
-  const auto observe = [&] {
-    std::copy(obs.begin(), obs.end(), alg_obs.begin());
-    if (!goal_dim) return;
-    env.goals(achieved.data(), desired.data());
-    std::copy(desired.begin(), desired.end(), alg_obs.begin() + obs_dim);
-  };
-
+  Episodes episodes(env, alg, ext, width, height, stride, dt);
   double clock = 0;  // animation time of the episode's first frame, seconds
   for (unsigned e = 0; e < opt.episodes; ++e) {
-    env.reset(derive(seed, kEvalEpisode, e), obs.data());
-    observe();
-    const uint64_t frames_before = writer.frames();
-    draw(clock);
-    double ret = 0;
-    uint64_t len = 0;
-    for (;;) {
-      alg.act(1, alg_obs.data(), true, action.data());
-      const vmfer_step_result_t r = env.step(action.data(), obs.data());
-      observe();
-      ret += r.reward;
-      ++len;
-      const bool end = r.terminated || r.truncated ||
-                       len >= 100 * uint64_t(spec.max_episode_steps);
-      if (len % stride == 0 || end) draw(clock + double(len) * dt);
-      if (end) break;
-    }
-    std::string success;
-    if (goal_dim) {
-      float s = 0;
-      env.is_success(1, achieved.data(), desired.data(), &s);
-      success = s > 0.5f ? ", success" : ", no success";
-    }
-    std::printf("episode %u/%u: return %.2f, %llu steps%s, %llu frames\n",
-                e + 1, opt.episodes, ret, (unsigned long long)len,
-                success.c_str(),
-                (unsigned long long)(writer.frames() - frames_before));
-    std::fflush(stdout);
+    const uint64_t len = episodes.run(e, opt.episodes, seed, clock);
     clock += double(len) * dt + kHoldSeconds;
   }
+  AnimationWriter &writer = episodes.writer();
   const uint64_t bytes = writer.finish(std::llround(1000.0 * clock), out);
   std::printf(
       "wrote %s: %llu frames of %ux%u, %.1f s, %.1f KiB (animated WebP)\n",

@@ -1,3 +1,10 @@
+// host/render: the `vmfer render` command.
+//
+// Owns recording a trained policy: the episodes it runs (render.cpp) and
+// the animated WebP they become (animation.hpp).
+//
+// May include: core/ and itself ("render/..."); never another command.
+//
 // `vmfer render`: records a trained policy as an animated WebP.
 //
 // Reads RUN_DIR/config.toml, creates the run's environment and algorithm,

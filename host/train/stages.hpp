@@ -169,7 +169,6 @@ class Recorder {
   uint64_t last_log_step() const { return last_log_step_; }
   uint64_t last_eval_step() const { return last_eval_step_; }
   double last_eval() const { return last_eval_; }
-  uint64_t episodes() const { return episodes_; }
   /// The step this session started at (0, or the checkpoint's).
   void set_session_start(uint64_t step);
   void save(StateOut &out) const;

@@ -1,3 +1,14 @@
+// host/train: the `vmfer train` command.
+//
+// Owns a training run from its configuration to its finished folder: the
+// set-up (run.cpp) and the stages (stages.hpp: collect, learn, evaluate,
+// record), the replay ring and hindsight relabelling (replay, her), what a
+// checkpoint holds and how a run resumes from it bit-identically
+// (trainer.cpp; the file format is the core's), and the command itself
+// (command.cpp; this header is its entry point).
+//
+// May include: core/ and itself ("train/..."); never another command.
+//
 // `vmfer train`: a new run, or the continuation of one from its checkpoint.
 //
 // Per environment step the trainer runs the stages of stages.hpp: collect

@@ -18,19 +18,20 @@ vmfer_add_test(abi_test SOURCES abi_test.cpp
 # may change (frozen_check.py), and a plugin built against the frozen
 # headers alone loads and runs in the current host.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
-file(GLOB frozen_releases LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/frozen-*")
-foreach(release ${frozen_releases})
-  get_filename_component(name "${release}" NAME)
+# A release published is added to the list.
+foreach(version 1.0)
+  set(name "frozen-${version}")
+  set(release "${CMAKE_CURRENT_SOURCE_DIR}/${name}")
   add_test(NAME "abi_${name}_unchanged"
            COMMAND Python3::Interpreter "${CMAKE_CURRENT_SOURCE_DIR}/frozen_check.py"
-                   "${release}/vmfer" "${CMAKE_SOURCE_DIR}/abi/vmfer")
+                   "${release}/vmfer" "${PROJECT_SOURCE_DIR}/abi/vmfer")
   # The plain-C templates of examples/c-templates, compiled against the
   # frozen headers only.
   set(dir "${CMAKE_CURRENT_BINARY_DIR}/${name}")
   set(libs)
   foreach(kind env sampler algorithm)
     set(lib "${name}-c-${kind}")
-    add_library(${lib} MODULE "${CMAKE_SOURCE_DIR}/examples/c-templates/${kind}.c")
+    add_library(${lib} MODULE "${PROJECT_SOURCE_DIR}/examples/c-templates/${kind}.c")
     target_include_directories(${lib} PRIVATE "${release}")
     target_link_libraries(${lib} PRIVATE m)
     set_target_properties(${lib} PROPERTIES PREFIX "" C_STANDARD 11 C_EXTENSIONS OFF

@@ -1,4 +1,3 @@
-include(${CMAKE_SOURCE_DIR}/sdk/vmfer/sdk/nn/nn.cmake)
 vmfer_add_test(algorithms_test SOURCES algorithms_test.cpp alloc_counter.cpp
   LIBRARIES vmfer::nn)
 vmfer_add_test(algorithms_learning_test SOURCES learning_test.cpp

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
+#include "../support/process.hpp"
 
 namespace {
 
@@ -61,9 +61,8 @@ std::vector<Eval> read_eval(const std::string &dir) {
 
 std::vector<Eval> train(const std::string &algorithm, long steps,
                         long eval_every) {
-  char tmpl[] = "/tmp/vmfer-learning-XXXXXX";
-  REQUIRE(mkdtemp(tmpl) != nullptr);
-  const std::string dir = std::string(tmpl) + "/run";
+  const vmfer::test::TempDir tmp;  // removed even when a REQUIRE fails
+  const std::string dir = tmp / "run";
   const std::string cmd =
       std::string(VMFER_EXE) + " train --set env.plugin=pendulum" +
       " --set algorithm.plugin=" + algorithm +
@@ -76,9 +75,7 @@ std::vector<Eval> train(const std::string &algorithm, long steps,
       " --out " + dir + " > " + dir + ".log 2>&1";
   INFO(cmd);
   REQUIRE(std::system(cmd.c_str()) == 0);
-  auto rows = read_eval(dir);
-  std::system(("rm -rf " + std::string(tmpl)).c_str());
-  return rows;
+  return read_eval(dir);
 }
 
 void check_learned(const std::vector<Eval> &rows, long steps) {

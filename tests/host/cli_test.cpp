@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <toml++/toml.h>
@@ -96,11 +97,9 @@ TEST_CASE("vmfer plugins and describe show what a plugin offers and needs",
   REQUIRE(list.code == 0);
   CHECK_THAT(list.out, Catch::Contains("offers vmfer.sampler.refresh/1"));
   CHECK_THAT(list.out, Catch::Contains("needs  vmfer.feedback.td-error/1"));
+  // td3 is built with this test (NEEDS_PLUGINS): missing, it fails.
   const Result td3 = cli("describe td3", false);
-  if (td3.code != 0) {
-    WARN("td3 is not built");
-    return;
-  }
+  REQUIRE(td3.code == 0);
   CHECK_THAT(td3.out, Catch::Contains("offers: vmfer.algorithm.feedback/1, "
                                       "vmfer.algorithm.critic-values/1, "
                                       "vmfer.feedback.action-gradients/1, "
@@ -742,6 +741,26 @@ TEST_CASE("describe run says where defaults come from", "[cli]") {
   CHECK(r.code == 0);
   CHECK_THAT(r.out, Catch::Contains("checkpoint_every") &&
                         Catch::Contains("apply to every configuration"));
+}
+
+TEST_CASE("describe run shows seed and steps without a maximum", "[cli]") {
+  const Result r = cli("describe run", false);
+  REQUIRE(r.code == 0);
+  // "  seed  int >= 0  0  ...": the type column of each row.
+  const auto type_of = [&](const std::string &key) {
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) {
+      std::istringstream words(line);
+      std::string name, type, op, bound;
+      if (words >> name >> type >> op >> bound && name == key)
+        return type + " " + op + " " + bound;
+    }
+    return std::string("(no row)");
+  };
+  CHECK(type_of("seed") == "int >= 0");
+  CHECK(type_of("steps") == "int >= 1");
+  CHECK(type_of("log_every") == "int >= 1");
+  CHECK(type_of("batch_size") == "int in [1,");
 }
 
 TEST_CASE(

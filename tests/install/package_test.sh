@@ -4,9 +4,15 @@
 #   - every header of sdk/ is installed;
 #   - find_package(vmfer 1.0) gives the targets and variables, refuses 2.0,
 #     and still works once the installed tree has been moved;
+#   - a plugin of a project that names no build type is compiled with the
+#     Release flags, and a build type named is left as it is;
 #   - each examples/*/ project, copied out of the source tree, configures and
 #     builds against the install prefix alone, without a warning, and its
-#     libraries pass `vmfer check`;
+#     libraries pass `vmfer check`; one of them, two-sources, is a plugin of
+#     two source files that both include the networks, which links only
+#     while the SDK is header-only (no definition that is not inline);
+#     another, td-mix-sampler, is a sampler that consumes feedback (TD
+#     errors) on the SDK's prioritised base;
 #   - the installed vmfer trains the pendulum with the example's train.toml
 #     (which loads the library through plugin_paths) and, when the example
 #     has one, its train-env.toml as it is (an example's own environment);
@@ -49,7 +55,7 @@ configure() {
 for f in vmferConfig.cmake vmferConfigVersion.cmake; do
   test -f "$prefix/lib/cmake/vmfer/$f" || fail "no lib/cmake/vmfer/$f in the install tree"
 done
-test ! -e "$prefix/include/vmfer/sdk/nn/nn.cmake" || fail "nn.cmake installed under include/"
+[ -z "$(find "$prefix/include" -name '*.cmake')" ] || fail "a .cmake file installed under include/"
 # Every header of sdk/ is installed: the umbrella headers include the others.
 while IFS= read -r header; do
   test -f "$prefix/include/$header" || fail "$header is not installed"
@@ -85,12 +91,59 @@ expected="$(printf '1.0.0\n%s\n%s' "$prefix/lib/vmfer/plugins" "$vmfer")"
 [ "$(cat "$root/probe-build/found.txt")" = "$expected" ] ||
   fail "the package says $(cat "$root/probe-build/found.txt"), expected $expected"
 
+# --- the build type of a project that names none --------------------------------
+# CMake's empty build type compiles at -O0; vmfer_add_plugin gives the
+# plugins of such a project the Release flags of its toolchain, C and C++.
+defaults="$root/defaults"
+mkdir -p "$defaults"
+cat >"$defaults/CMakeLists.txt" <<'EOF'
+cmake_minimum_required(VERSION 3.25)
+project(defaults LANGUAGES C CXX)
+find_package(vmfer 1.0 REQUIRED COMPONENTS sdk)
+vmfer_add_plugin(defaults-cxx SOURCES plugin.cpp)
+vmfer_add_plugin(defaults-c SOURCES plugin.c ABI_ONLY)
+file(WRITE "${CMAKE_BINARY_DIR}/release-flags.txt"
+     "${CMAKE_CXX_FLAGS_RELEASE}\n${CMAKE_C_FLAGS_RELEASE}\n")
+EOF
+touch "$defaults/plugin.cpp" "$defaults/plugin.c"
+# compile_flags BUILD SOURCE: the compile command of SOURCE, one argument a line.
+compile_flags() {
+  grep -F '"command"' "$1/compile_commands.json" | grep -F "$2\"" | tr ' ' '\n'
+}
+for type in "" Debug; do
+  out="$root/defaults-build${type:+-$type}"
+  cmake -S "$defaults" -B "$out" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE="$type" \
+    -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_C_COMPILER="$cc" -DCMAKE_EXPORT_COMPILE_COMMANDS=ON \
+    -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF >"$out.configure.log" 2>&1 ||
+    { cat "$out.configure.log" >&2; fail "configuring a project with build type '$type' failed"; }
+  for lang in 1 2; do
+    mapfile -t release < <(sed -n "${lang}p" "$out/release-flags.txt" | tr ' ' '\n' | grep .)
+    [ "${#release[@]}" -ge 1 ] || fail "the toolchain has no Release flags to compare with"
+    source=plugin.cpp
+    [ "$lang" = 2 ] && source=plugin.c
+    flags="$(compile_flags "$out" "$defaults/$source")"
+    [ -n "$flags" ] || fail "no compile command for $source in $out/compile_commands.json"
+    for flag in "${release[@]}"; do
+      if [ -z "$type" ]; then
+        grep -qxF -- "$flag" <<<"$flags" ||
+          fail "$source, in a project without a build type, is compiled without $flag: $(echo $flags)"
+      elif [ "$flag" != "${flag#-O}" ] && grep -qxF -- "$flag" <<<"$flags"; then
+        fail "$source, in a Debug build, is compiled with $flag"
+      fi
+    done
+  done
+done
+
 # --- every example, built against the installed package only ------------------
 examples=()
 for dir in "$source_dir"/examples/*/; do
   if [ -f "$dir/CMakeLists.txt" ]; then examples+=("$(basename "$dir")"); fi
 done
 [ "${#examples[@]}" -ge 1 ] || fail "no projects in $source_dir/examples"
+[[ " ${examples[*]} " == *" two-sources "* ]] ||
+  fail "no examples/two-sources: nothing links a plugin of two source files"
+[[ " ${examples[*]} " == *" td-mix-sampler "* ]] ||
+  fail "no examples/td-mix-sampler: no example sampler consumes feedback"
 rows() {  # a CSV file without the columns that measure time
   awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) drop[i] = ($i ~ /^(wall_time_s|cpu_time_s|steps_per_s)$/) }
            { row = ""; for (i = 1; i <= NF; ++i) if (!drop[i]) row = row "," $i; print row }' "$1"

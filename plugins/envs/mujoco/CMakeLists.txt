@@ -13,11 +13,11 @@ find_package(mujoco REQUIRED)
 vmfer_add_plugin(mujoco-envs SOURCES plugin.cpp renderer.cpp
                  LIBRARIES mujoco::mujoco ${CMAKE_DL_LIBS})
 
-file(GLOB vmfer_mujoco_models CONFIGURE_DEPENDS
-     "${CMAKE_CURRENT_SOURCE_DIR}/models/*.xml")
+# One model per task (locomotion.hpp, reach.hpp: the file each task reads).
 set(vmfer_mujoco_model_copies)
-foreach(model ${vmfer_mujoco_models})
-  get_filename_component(name "${model}" NAME)
+foreach(task ant halfcheetah hopper humanoid reach swimmer walker2d)
+  set(name "${task}.xml")
+  set(model "${CMAKE_CURRENT_SOURCE_DIR}/models/${name}")
   set(copy "${VMFER_PLUGIN_OUTPUT_DIR}/mujoco-models/${name}")
   add_custom_command(OUTPUT "${copy}"
     COMMAND ${CMAKE_COMMAND} -E copy_if_different "${model}" "${copy}"

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "core/config.hpp"
 #include "core/errors.hpp"
 #include "core/instances.hpp"
 #include "core/params.hpp"
@@ -13,6 +14,23 @@
 #include "train/replay.hpp"
 
 using namespace vmfer::host;
+
+namespace {
+/// The elements of a resolved INT_LIST value (the host reads none itself).
+std::vector<int64_t> list(const ResolvedParams &r, const char *name) {
+  const ParamValue *v = r.get(name);
+  REQUIRE(v);
+  return v->list;
+}
+
+const vmfer_param_desc_t &entry(const std::vector<vmfer_param_desc_t> &schema,
+                                const std::string &name) {
+  for (const auto &p : schema)
+    if (p.name == name) return p;
+  FAIL("no entry " << name);
+  return schema.front();
+}
+}  // namespace
 
 TEST_CASE("suggestions pick the closest key", "[host]") {
   CHECK(edit_distance("kitten", "sitting") == 3);
@@ -121,7 +139,7 @@ TEST_CASE("list-of-integer parameters: arrays, the older string form, ranges",
   CHECK(describe_default(p) == "[256, 256]");
 
   ResolvedParams d = resolve_params(&p, 1, nullptr, "algorithm", "test", {});
-  CHECK(d.int_list("hidden") == std::vector<int64_t>{256, 256});
+  CHECK(list(d, "hidden") == std::vector<int64_t>{256, 256});
   const int64_t *out = nullptr;
   uint32_t n = 0;
   REQUIRE(d.reader()->get_int_list(d.reader(), "hidden", &out, &n) == VMFER_OK);
@@ -132,15 +150,13 @@ TEST_CASE("list-of-integer parameters: arrays, the older string form, ranges",
         VMFER_ERROR_INVALID_ARGUMENT);
 
   toml::table t = toml::parse("hidden = [400, 300, 7]\n");
-  CHECK(resolve_params(&p, 1, &t, "algorithm", "test", {}).int_list("hidden") ==
+  CHECK(list(resolve_params(&p, 1, &t, "algorithm", "test", {}), "hidden") ==
         std::vector<int64_t>{400, 300, 7});
   toml::table old = toml::parse("hidden = \"64,32\"\n");
-  CHECK(
-      resolve_params(&p, 1, &old, "algorithm", "test", {}).int_list("hidden") ==
-      std::vector<int64_t>{64, 32});
+  CHECK(list(resolve_params(&p, 1, &old, "algorithm", "test", {}), "hidden") ==
+        std::vector<int64_t>{64, 32});
   toml::table empty = toml::parse("hidden = []\n");
-  CHECK(resolve_params(&p, 1, &empty, "algorithm", "test", {})
-            .int_list("hidden")
+  CHECK(list(resolve_params(&p, 1, &empty, "algorithm", "test", {}), "hidden")
             .empty());
   toml::table table;
   resolve_params(&p, 1, &t, "algorithm", "test", {}).to_toml(table);
@@ -155,6 +171,33 @@ TEST_CASE("list-of-integer parameters: arrays, the older string form, ranges",
     CHECK_THROWS_WITH(resolve_params(&p, 1, &b, "algorithm", "test", {}),
                       Catch::Contains("hidden: expected list of int"));
   }
+}
+
+TEST_CASE("the host's schemas say when a number has no maximum",
+          "[host][params]") {
+  // seed and steps have a minimum and no maximum: describe says so, and
+  // their entries carry no upper bound.
+  const vmfer_param_desc_t &seed = entry(run_schema(), "seed");
+  const vmfer_param_desc_t &steps = entry(run_schema(), "steps");
+  CHECK(describe_type(seed) == "int >= 0");
+  CHECK(describe_type(steps) == "int >= 1");
+  CHECK((seed.flags & VMFER_PARAM_HAS_MAX) == 0);
+  CHECK((steps.flags & VMFER_PARAM_HAS_MAX) == 0);
+  CHECK(describe_type(entry(run_schema(), "batch_size")) ==
+        "int in [1, 65536]");
+  CHECK(describe_type(entry(replay_schema(), "her_k")) == "float >= 0");
+
+  // A range is written as one: a maximum equal to the minimum is a range of
+  // one value, not "no maximum".
+  const vmfer_param_desc_t one = int_param("n", 5, in_range(5, 5), "n");
+  CHECK(describe_type(one) == "int in [5, 5]");
+  toml::table six = toml::parse("n = 6\n");
+  CHECK_THROWS_WITH(resolve_params(&one, 1, &six, "run", "the host", {}),
+                    Catch::Contains("expected int in [5, 5], got 6"));
+  const vmfer_param_desc_t open = int_param("n", 5, at_least(1), "n");
+  toml::table big = toml::parse("n = 1000000000000\n");
+  CHECK(resolve_params(&open, 1, &big, "run", "the host", {}).integer("n") ==
+        1000000000000);
 }
 
 TEST_CASE("plugin metrics are attributed to their part and averaged",

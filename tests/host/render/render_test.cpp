@@ -3,9 +3,10 @@
 // run it cannot record.
 //
 // Recording needs OSMesa (libOSMesa.so.8, Debian's libosmesa6, installed by
-// scripts/install-deps.sh). On a machine without it the recording test
-// checks instead that render exits 1 naming OSMesa and the package, and
-// says so in a warning.
+// scripts/install-deps.sh). On a machine without it the recording test is
+// skipped (ctest reports it so) and another checks instead that render exits
+// 1 naming OSMesa and the package; on a machine with it, that one is
+// skipped.
 #include <catch2/catch.hpp>
 
 #include <dlfcn.h>
@@ -20,6 +21,7 @@
 
 #include "../../support/csv.hpp"
 #include "../../support/process.hpp"
+#include "../../support/skip.hpp"
 #include "../../support/webp.hpp"
 #include "render/render.hpp"
 
@@ -84,22 +86,36 @@ std::vector<Episode> episodes(const std::string &out) {
 
 }  // namespace
 
-TEST_CASE("vmfer render records a hopper run as an animated WebP",
+TEST_CASE("without OSMesa vmfer render says which package to install",
           "[cli][render]") {
+  if (machine_has_osmesa())
+    VMFER_SKIP(
+        "this machine has OSMesa: the refusal without it cannot "
+        "happen here");
   TempDir tmp;
   const std::string dir = train(tmp, "hopper");
   const std::string out = tmp / "hop.webp";
   const Result r =
       cli("render " + sh(dir) +
           " --episodes 2 --width 160 --height 120 --out " + sh(out));
-  if (!machine_has_osmesa()) {
-    CHECK(r.code == 1);
-    CHECK_THAT(r.err, Catch::Contains("cannot render on this machine") &&
-                          Catch::Contains("apt-get install libosmesa6"));
-    CHECK_FALSE(fs::exists(out));
-    WARN("this machine has no OSMesa: only the refusal was tested: " << r.err);
-    return;
-  }
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("cannot render on this machine") &&
+                        Catch::Contains("apt-get install libosmesa6"));
+  CHECK_FALSE(fs::exists(out));
+}
+
+TEST_CASE("vmfer render records a hopper run as an animated WebP",
+          "[cli][render]") {
+  if (!machine_has_osmesa())
+    VMFER_SKIP(
+        "this machine has no OSMesa (libOSMesa.so.8: apt-get install "
+        "libosmesa6), which recording needs");
+  TempDir tmp;
+  const std::string dir = train(tmp, "hopper");
+  const std::string out = tmp / "hop.webp";
+  const Result r =
+      cli("render " + sh(dir) +
+          " --episodes 2 --width 160 --height 120 --out " + sh(out));
   INFO(r.out << r.err);
   REQUIRE(r.code == 0);
   CHECK_THAT(r.err, Catch::Contains("one frame every 4 steps"));
