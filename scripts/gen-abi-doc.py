@@ -16,7 +16,7 @@ ORDER = ["conventions.h", "version.h", "status.h", "entry.h", "plugin.h", "param
          "stream.h", "env.h", "batch.h", "algorithm.h", "feedback.h",
          "sampler.h", "feedback/td-error.h", "feedback/action-gradients.h",
          "feedback/actor-weights.h", "feedback/actor-actions.h",
-         "ext/algorithm-feedback.h", "ext/critic-values.h",
+         "ext/algorithm-feedback.h", "ext/algorithm-critic-values.h",
          "ext/sampler-refresh.h", "ext/env-goal.h", "ext/env-render.h"]
 
 

@@ -19,7 +19,7 @@
  * gradients that vMFER needs, and any other feedback for samplers, through
  * the feedback extension (vmfer/ext/algorithm-feedback.h); the critics'
  * values at given actions through the critic-values extension
- * (vmfer/ext/critic-values.h).
+ * (vmfer/ext/algorithm-critic-values.h).
  *
  * Instances: a host may create several live instances of one algorithm
  * plugin at once (`vmfer check` does); they share nothing through the

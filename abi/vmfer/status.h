@@ -41,6 +41,33 @@ extern "C" {
  * hands to a plugin (init, create). Longer messages are truncated. */
 #define VMFER_ERROR_BUFFER_SIZE ((uint32_t)1024)
 
+/* The name of a status code, as spelled above ("VMFER_OK",
+ * "VMFER_ERROR_IO", ...), for messages and logs; "unknown status" for a
+ * code these headers do not know (a newer minor's, or a bug). A static
+ * string, never NULL. */
+static inline const char *vmfer_status_name(int32_t status) {
+  switch (status) {
+    case VMFER_OK:
+      return "VMFER_OK";
+    case VMFER_ERROR_INVALID_ARGUMENT:
+      return "VMFER_ERROR_INVALID_ARGUMENT";
+    case VMFER_ERROR_INVALID_STATE:
+      return "VMFER_ERROR_INVALID_STATE";
+    case VMFER_ERROR_NOT_FINITE:
+      return "VMFER_ERROR_NOT_FINITE";
+    case VMFER_ERROR_UNSUPPORTED:
+      return "VMFER_ERROR_UNSUPPORTED";
+    case VMFER_ERROR_IO:
+      return "VMFER_ERROR_IO";
+    case VMFER_ERROR_OUT_OF_MEMORY:
+      return "VMFER_ERROR_OUT_OF_MEMORY";
+    case VMFER_ERROR_INTERNAL:
+      return "VMFER_ERROR_INTERNAL";
+    default:
+      return "unknown status";
+  }
+}
+
 #ifdef __cplusplus
 }
 #endif

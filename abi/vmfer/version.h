@@ -36,6 +36,28 @@ typedef struct vmfer_version {
 #define VMFER_ABI_VERSION_INIT \
   { VMFER_ABI_VERSION_MAJOR, VMFER_ABI_VERSION_MINOR, VMFER_ABI_VERSION_PATCH }
 
+/* Comparisons of the version these headers describe with major.minor.patch,
+ * for the preprocessor as for code (e.g. #if VMFER_ABI_VERSION_GE(1, 1, 0)
+ * around the use of something a later minor adds). */
+#define VMFER_ABI_VERSION_EQ(maj, min, pat)                                \
+  (VMFER_ABI_VERSION_MAJOR == (maj) && VMFER_ABI_VERSION_MINOR == (min) && \
+   VMFER_ABI_VERSION_PATCH == (pat))
+#define VMFER_ABI_VERSION_LT(maj, min, pat) \
+  (VMFER_ABI_VERSION_MAJOR < (maj) ||       \
+   (VMFER_ABI_VERSION_MAJOR == (maj) &&     \
+    (VMFER_ABI_VERSION_MINOR < (min) ||     \
+     (VMFER_ABI_VERSION_MINOR == (min) && VMFER_ABI_VERSION_PATCH < (pat)))))
+#define VMFER_ABI_VERSION_GE(maj, min, pat) \
+  (!VMFER_ABI_VERSION_LT(maj, min, pat))
+
+/* Whether a host of ABI version host runs a library built against version
+ * library: the rule above (the same major, the library's minor not newer
+ * than the host's; the patch is not compared). 1 if so, else 0. */
+static inline int vmfer_version_is_compatible(vmfer_version_t host,
+                                              vmfer_version_t library) {
+  return host.major == library.major && library.minor <= host.minor;
+}
+
 #ifdef __cplusplus
 }
 #endif

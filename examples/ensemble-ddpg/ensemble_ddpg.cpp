@@ -32,6 +32,7 @@
 // with g_k,i = dQ_k(s_i, a)/da at a = mu(s_i): one backward pass per critic
 // for the whole batch gives both the loss gradient and the action-gradient
 // feedback of the vMF samplers.
+#include <vmfer/sdk/nn/actor_critic.hpp>
 #include <vmfer/sdk/nn/nn.hpp>
 #include <vmfer/sdk/vmfer.hpp>
 
@@ -47,80 +48,51 @@ using namespace vmfer::sdk;
 
 class EnsembleDdpg final : public Algorithm {
  public:
-  struct Config {
-    int num_critics = 5;              ///< K, ensemble size (>= 2)
+  /// The ensemble's, the networks' and the return's parameters
+  /// (nn::ActorCriticConfig) and TD3's noise and delay
+  /// (nn::DeterministicActorConfig) are the SDK's, which writes their
+  /// schema too; the target's are the algorithm's own.
+  struct Config : nn::ActorCriticConfig, nn::DeterministicActorConfig {
+    Config() {
+      num_critics = 5;
+      policy_delay = 1;
+    }
     std::string target = "mean-std";  ///< min, mean or mean-std
     double beta = 1.0;                ///< weight of the std in mean-std
-    std::vector<int64_t> hidden = {256, 256};  ///< hidden layer sizes
-    double actor_lr = 3e-4;     ///< Adam learning rate of the actor
-    double critic_lr = 3e-4;    ///< Adam learning rate of the critics
-    double discount = 0.99;     ///< gamma
-    double tau = 0.005;         ///< Polyak rate of the target networks
-    double policy_noise = 0.2;  ///< sigma of target smoothing (x scale)
-    double noise_clip = 0.5;    ///< c, clip of the smoothing noise (x scale)
-    int policy_delay = 1;       ///< critic steps per actor step
-    double exploration_noise = 0.1;  ///< behaviour noise std (x scale)
   };
 
   static Descriptor descriptor() {
     const Config d;
-    return {
-        "ensemble-ddpg",
-        "Ensemble DDPG",
-        "1.0.0",
-        "Deterministic actor-critic with K critics trained towards the lower "
-        "confidence bound mean - beta * std of their targets and the actor "
-        "on their mean (actor weights 1/K). Offers per-critic action "
-        "gradients (vMFER).",
-        {integer("num_critics", d.num_critics, "K, number of critics")
-             .range(2, 64),
-         choice("target", d.target, {"min", "mean", "mean-std"},
-                "reduction of the K target values: min, mean, or mean - beta "
-                "* population std"),
-         real("beta", d.beta,
-              "weight of the ensemble's std in the mean-std target")
-             .range(0, 100),
-         int_list("hidden", d.hidden,
-                  "hidden layer sizes of every network, e.g. [256, 256]")
-             .range(1, 65536),
-         real("actor_lr", d.actor_lr, "Adam learning rate of the actor")
-             .at_least(0),
-         real("critic_lr", d.critic_lr, "Adam learning rate of the critics")
-             .at_least(0),
-         real("discount", d.discount, "discount gamma").range(0, 1),
-         real("tau", d.tau, "Polyak rate of the target networks").range(0, 1),
-         real("policy_noise", d.policy_noise,
-              "std of the target policy smoothing noise, in half box widths "
-              "(0: DDPG's plain target action)")
-             .at_least(0),
-         real("noise_clip", d.noise_clip,
-              "clip of the smoothing noise, in half box widths")
-             .at_least(0),
-         integer("policy_delay", d.policy_delay,
-                 "critic updates per actor and target update")
-             .range(1, 1000),
-         real("exploration_noise", d.exploration_noise,
-              "std of the behaviour noise, in half box widths")
-             .at_least(0)},
-        {VMFER_EXT_ALGORITHM_FEEDBACK, VMFER_FEEDBACK_ACTION_GRADIENTS,
-         VMFER_FEEDBACK_ACTOR_WEIGHTS},
-        {}};
+    // The target reduces all K critics: no target_subset.
+    nn::ActorCriticConfig::Own own;
+    own.target_subset = false;
+    own.after_ensemble = {
+        choice("target", d.target, {"min", "mean", "mean-std"},
+               "reduction of the K target values: min, mean, or mean - beta "
+               "* population std"),
+        real("beta", d.beta,
+             "weight of the ensemble's std in the mean-std target")
+            .range(0, 100)};
+    own.last = d.deterministic_schema("(0: DDPG's plain target action)");
+    return {"ensemble-ddpg",
+            "Ensemble DDPG",
+            "1.0.0",
+            "Deterministic actor-critic with K critics trained towards the "
+            "lower confidence bound mean - beta * std of their targets and "
+            "the actor on their mean (actor weights 1/K). Offers per-critic "
+            "action gradients (vMFER).",
+            d.schema(own),
+            {VMFER_EXT_ALGORITHM_FEEDBACK, VMFER_FEEDBACK_ACTION_GRADIENTS,
+             VMFER_FEEDBACK_ACTOR_WEIGHTS},
+            {}};
   }
 
   static Config read_config(const Params &p) {
     Config c;
-    c.num_critics = int(p.integer("num_critics"));
+    c.read(p, /*with_target_subset=*/false);
+    c.read_deterministic(p);
     c.target = p.string("target");
     c.beta = p.real("beta");
-    c.hidden = p.int_list("hidden");
-    c.actor_lr = p.real("actor_lr");
-    c.critic_lr = p.real("critic_lr");
-    c.discount = p.real("discount");
-    c.tau = p.real("tau");
-    c.policy_noise = p.real("policy_noise");
-    c.noise_clip = p.real("noise_clip");
-    c.policy_delay = int(p.integer("policy_delay"));
-    c.exploration_noise = p.real("exploration_noise");
     return c;
   }
 
@@ -340,8 +312,8 @@ class EnsembleDdpg final : public Algorithm {
   nn::Mlp actor_, actor_target_;
   nn::Adam actor_opt_;
   nn::CriticEnsemble critics_;
-  // Scratch, sized once: A x max_batch, (K A) x max_batch, K x max_batch,
-  // max_batch.
+  // Scratch, sized once: max_batch x A each, K x max_batch x A,
+  // K x max_batch, max_batch each.
   std::vector<float> action_, dl_da_, head_grad_, gradients_, values_,
       target_q_, target_std_, y_;
   uint64_t critic_updates_ = 0, actor_updates_ = 0;

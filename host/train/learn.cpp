@@ -7,6 +7,7 @@
 //     update_actor (with the algorithm's feedback when a sampler consumes it)
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "core/errors.hpp"
 #include "train/stages.hpp"
@@ -37,6 +38,22 @@ Learner::Learner(Run &run)
       blocks_(std::max(critic_kinds_.size(), actor_kinds_.size())) {
   if (run.her)
     relabelled_slot_ = run.metrics.slot("replay/relabelled_fraction");
+  // The ABI has no way to tell an algorithm how many critic updates an
+  // environment step gets, and one designed for G > 1 of them (REDQ)
+  // schedules its actor by counting its critic updates: with another count
+  // per step its actor would train at another rate, without a word.
+  const uint32_t designed = run.alg->info().critic_updates_per_step;
+  if (designed > 1 && run.updates_per_step != designed)
+    throw ConfigError(
+        "run.updates_per_step = " + std::to_string(run.updates_per_step) +
+        " does not fit " + run.alg->who().name() + ": it is made for " +
+        std::to_string(designed) +
+        " critic updates per environment step and schedules its actor by "
+        "counting them, so its actor would train at " +
+        std::to_string(run.updates_per_step) + "/" + std::to_string(designed) +
+        " of its rate; leave run.updates_per_step at 0 (the algorithm's own) "
+        "and set the algorithm's own update ratio instead (vmfer describe " +
+        run.alg->who().id + ")");
 }
 
 void Learner::gradient_step(double progress) {

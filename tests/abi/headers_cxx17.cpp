@@ -4,6 +4,7 @@
 #include <vmfer/conventions.h>
 #include <vmfer/entry.h>
 #include <vmfer/env.h>
+#include <vmfer/ext/algorithm-critic-values.h>
 #include <vmfer/ext/algorithm-feedback.h>
 #include <vmfer/ext/critic-values.h>
 #include <vmfer/ext/env-goal.h>

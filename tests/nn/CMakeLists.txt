@@ -1,2 +1,1 @@
-include(${CMAKE_SOURCE_DIR}/sdk/vmfer/sdk/nn/nn.cmake)
-vmfer_add_test(nn_test SOURCES nn_test.cpp LIBRARIES vmfer::nn)
+vmfer_add_test(nn_test SOURCES nn_test.cpp second_unit_test.cpp LIBRARIES vmfer::nn)

@@ -7,8 +7,8 @@
  * mu(s_i), SAC's and REDQ's reparameterised sample. This kind reports those
  * a_i, so that whoever reads the gradients knows where they apply: a tool
  * can check them against differences of the critics' values
- * (vmfer/ext/critic-values.h, as `vmfer check` does), a sampler can relate
- * them to the stored actions. A producer that offers it also offers the
+ * (vmfer/ext/algorithm-critic-values.h, as `vmfer check` does), a sampler
+ * can relate them to the stored actions. A producer that offers it also offers the
  * action gradients, and delivers both in the same update().
  */
 #ifndef VMFER_FEEDBACK_ACTOR_ACTIONS_H

@@ -1,14 +1,15 @@
 // redq: Randomized Ensembled Double Q-learning (Chen, Wang, Zhou and Ross,
 // "Randomized Ensembled Double Q-Learning: Learning Fast Without a Model",
 // ICLR 2021), on top of SAC with automatic entropy tuning (Haarnoja et al.
-// 2018): an ensemble of N critics, a target from a random subset of M of
-// them, and G critic updates per environment step (update-to-data ratio).
+// 2018): an ensemble of K critics (the paper's N), a target from a random
+// subset of M of them, and G critic updates per environment step
+// (update-to-data ratio).
 //
 // The policy is a tanh-squashed Gaussian (vmfer/sdk/nn/squashed_gaussian.hpp):
 // a = center + scale .* tanh(m(s) + sigma(s) .* eps), eps ~ N(0, I).
 // Each of the G critic steps per environment step, on a critic batch:
 //
-//   in-target minimisation:  M indices S drawn uniformly from {1..N},
+//   in-target minimisation:  M indices S drawn uniformly from {1..K},
 //                            a' ~ pi(.|s'),
 //                            y = r + gamma (1 - d) (min_{k in S} Q'_k(s', a')
 //                                                   - alpha log pi(a'|s'))
@@ -18,19 +19,19 @@
 // and once per G critic steps (actor_update_due) on the actor batch:
 //
 //   actor loss:              L_pi = (1/n) sum_i [alpha log pi(a_i|s_i)
-//                                      - (1/N) sum_k Q_k(s_i, a_i)]
+//                                      - (1/K) sum_k Q_k(s_i, a_i)]
 //   temperature:             L_alpha = -(1/n) sum_i log_alpha
 //                                      (log pi(a_i|s_i) + Hbar), Hbar = -|A|
 //
-// The actor loss uses the mean over all N critics, so the feedback for
-// samplers reports actor weights w_ik = 1/N for every sample: the direction
-// that moves the actor is that of the mean gradient. The N gradients
+// The actor loss uses the mean over all K critics, so the feedback for
+// samplers reports actor weights w_ik = 1/K for every sample: the direction
+// that moves the actor is that of the mean gradient. The K gradients
 // g_k = dQ_k/da at a_i come from one backward pass per critic for the whole
-// batch, and dL_pi/da_i = -(1/(n N)) sum_k g_k(s_i).
+// batch, and dL_pi/da_i = -(1/(n K)) sum_k g_k(s_i).
 //
 // The soft target, the critic and temperature steps and the actor step
 // around the mean are SAC's (vmfer/sdk/nn/soft_actor_critic.hpp, shared with
-// sac); this file holds what REDQ changes: its defaults (N, M), G and the
+// sac); this file holds what REDQ changes: its defaults (K, M), G and the
 // mean.
 #pragma once
 
@@ -46,65 +47,39 @@ namespace vmfer::plugins {
 
 class Redq final : public sdk::nn::SoftActorCritic {
  public:
-  /// Hyperparameters, with the paper's defaults: N = 10 critics, M = 2 in
+  /// Hyperparameters, with the paper's defaults: K = 10 critics, M = 2 in
   /// the target min, G = 20; the rest as SAC's
   /// (sdk::nn::SoftActorCriticConfig).
   struct Config : sdk::nn::SoftActorCriticConfig {
     Config() {
-      num_critics = 10;   // N, ensemble size (>= 2)
+      num_critics = 10;   // K, ensemble size (>= 2)
       target_subset = 2;  // M critics in the target min; 0 = all
     }
     int update_ratio = 20;  ///< G, critic updates per env step
+    void read(const sdk::Params &p) {
+      SoftActorCriticConfig::read(p);
+      update_ratio = int(p.integer("update_ratio"));
+    }
   };
 
   static sdk::Descriptor descriptor() {
-    using namespace sdk;
     const Config d;
-    return {
-        "redq",
-        "REDQ",
-        "1.0.0",
+    sdk::nn::OwnParams own;
+    own.after_ensemble = {sdk::integer("update_ratio", d.update_ratio,
+                                       "G, critic updates per environment "
+                                       "step (one actor update per G)")
+                              .range(1, 1000)};
+    return describe(
+        "redq", "REDQ",
         "Randomized Ensembled Double Q-learning (Chen et al. 2021) on SAC: "
-        "N critics, target min over a random subset of M, G critic "
-        "updates per environment step, actor on the mean of all N. "
+        "K critics, target min over a random subset of M, G critic "
+        "updates per environment step, actor on the mean of all K. "
         "Offers per-critic action gradients (vMFER).",
-        {integer("num_critics", d.num_critics, "N, number of critics")
-             .range(2, 64),
-         integer("target_subset", d.target_subset,
-                 "M critics drawn at random for the target min; 0 = all")
-             .range(0, 64),
-         integer("update_ratio", d.update_ratio,
-                 "G, critic updates per environment step (one actor "
-                 "update per G)")
-             .range(1, 1000),
-         int_list("hidden", d.hidden,
-                  "hidden layer sizes of every network, e.g. [256, 256]")
-             .range(1, 65536),
-         real("actor_lr", d.actor_lr, "Adam learning rate of the policy")
-             .at_least(0),
-         real("critic_lr", d.critic_lr, "Adam learning rate of the critics")
-             .at_least(0),
-         real("alpha_lr", d.alpha_lr, "Adam learning rate of log alpha")
-             .at_least(0),
-         real("discount", d.discount, "discount gamma").range(0, 1),
-         real("tau", d.tau, "Polyak rate of the target critics").range(0, 1),
-         real("initial_alpha", d.initial_alpha, "initial temperature alpha")
-             .at_least(1e-8),
-         boolean("autotune", d.autotune,
-                 "tune alpha so that the entropy approaches -|A|")},
-        offers(),
-        {}};
-  }
-
-  static Config read_config(const sdk::Params &p) {
-    Config c;
-    c.read(p);
-    c.update_ratio = int(p.integer("update_ratio"));
-    return c;
+        d.schema(own));
   }
 
   explicit Redq(const sdk::AlgorithmContext &ctx)
-      : Redq(ctx.setup, read_config(ctx.params), ctx.host) {}
+      : Redq(ctx.setup, read_config<Config>(ctx.params), ctx.host) {}
 
   Redq(const vmfer_algorithm_setup_t &setup, const Config &config,
        sdk::Host host)
@@ -124,7 +99,7 @@ class Redq final : public sdk::nn::SoftActorCritic {
   }
 
  private:
-  // Qbar_i = (1/N) sum_k Q_k(s_i, a_i)
+  // Qbar_i = (1/K) sum_k Q_k(s_i, a_i)
   void actor_q(int n, float *q_pi, float *weights_out) override {
     const int K = num_critics();
     std::fill(q_pi, q_pi + n, 0.0f);
@@ -133,12 +108,12 @@ class Redq final : public sdk::nn::SoftActorCritic {
       const float *q = critics_.value(k);
       for (int i = 0; i < n; ++i) q_pi[i] += inv_k * q[i];
     }
-    // w_ik = 1/N: every critic enters the mean with the same weight.
+    // w_ik = 1/K: every critic enters the mean with the same weight.
     if (weights_out)
       std::fill(weights_out, weights_out + std::size_t(n) * K, inv_k);
   }
 
-  // dL_pi/da_i = -(1/(n N)) sum_k g_k(s_i)
+  // dL_pi/da_i = -(1/(n K)) sum_k g_k(s_i)
   void actor_q_gradient(int n, const float *grads, float *dl_da) override {
     const int K = num_critics();
     const std::size_t per_critic = std::size_t(n) * act_dim_;

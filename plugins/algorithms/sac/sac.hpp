@@ -53,47 +53,16 @@ class Sac final : public sdk::nn::SoftActorCritic {
   struct Config : sdk::nn::SoftActorCriticConfig {};
 
   static sdk::Descriptor descriptor() {
-    using namespace sdk;
-    const Config d;
-    return {
-        "sac",
-        "SAC",
-        "1.0.0",
+    return describe(
+        "sac", "SAC",
         "Soft Actor-Critic with automatic entropy tuning (Haarnoja et al. "
         "2018), tanh-squashed Gaussian policy, ensemble of K critics. "
         "Offers per-critic action gradients (vMFER).",
-        {integer("num_critics", d.num_critics, "K, number of critics")
-             .range(2, 64),
-         integer("target_subset", d.target_subset,
-                 "M critics drawn at random for the target min; 0 = all")
-             .range(0, 64),
-         int_list("hidden", d.hidden,
-                  "hidden layer sizes of every network, e.g. [256, 256]")
-             .range(1, 65536),
-         real("actor_lr", d.actor_lr, "Adam learning rate of the policy")
-             .at_least(0),
-         real("critic_lr", d.critic_lr, "Adam learning rate of the critics")
-             .at_least(0),
-         real("alpha_lr", d.alpha_lr, "Adam learning rate of log alpha")
-             .at_least(0),
-         real("discount", d.discount, "discount gamma").range(0, 1),
-         real("tau", d.tau, "Polyak rate of the target critics").range(0, 1),
-         real("initial_alpha", d.initial_alpha, "initial temperature alpha")
-             .at_least(1e-8),
-         boolean("autotune", d.autotune,
-                 "tune alpha so that the entropy approaches -|A|")},
-        offers(),
-        {}};
-  }
-
-  static Config read_config(const sdk::Params &p) {
-    Config c;
-    c.read(p);
-    return c;
+        Config().schema());
   }
 
   explicit Sac(const sdk::AlgorithmContext &ctx)
-      : Sac(ctx.setup, read_config(ctx.params), ctx.host) {}
+      : Sac(ctx.setup, read_config<Config>(ctx.params), ctx.host) {}
 
   Sac(const vmfer_algorithm_setup_t &setup, const Config &config,
       sdk::Host host)

@@ -49,68 +49,31 @@ namespace vmfer::plugins {
 
 class Td3 final : public sdk::nn::ActorCritic {
  public:
-  /// Hyperparameters, with the paper's defaults: those below and K = 2
-  /// critics, all in the target min, 256-256 networks, Adam at 3e-4,
-  /// gamma 0.99, tau 0.005 (sdk::nn::ActorCriticConfig).
-  struct Config : sdk::nn::ActorCriticConfig {
-    double policy_noise = 0.2;  ///< sigma of target smoothing (x scale)
-    double noise_clip = 0.5;    ///< c, clip of the smoothing noise (x scale)
-    int policy_delay = 2;       ///< critic steps per actor step
-    double exploration_noise = 0.1;  ///< behaviour noise std (x scale)
+  /// Hyperparameters, with the paper's defaults: K = 2 critics, all in the
+  /// target min, 256-256 networks, Adam at 3e-4, gamma 0.99, tau 0.005
+  /// (sdk::nn::ActorCriticConfig), target smoothing 0.2 clipped at 0.5,
+  /// behaviour noise 0.1 and a policy delay of 2
+  /// (sdk::nn::DeterministicActorConfig).
+  struct Config : sdk::nn::ActorCriticConfig,
+                  sdk::nn::DeterministicActorConfig {
+    void read(const sdk::Params &p) {
+      ActorCriticConfig::read(p);
+      read_deterministic(p);
+    }
   };
 
   static sdk::Descriptor descriptor() {
-    using namespace sdk;
     const Config d;
-    return {
-        "td3",
-        "TD3",
-        "1.0.0",
+    return describe(
+        "td3", "TD3",
         "Twin Delayed DDPG (Fujimoto et al. 2018) with an ensemble of K "
         "critics; the target is the min over all K or over a random "
         "subset of M. Offers per-critic action gradients (vMFER).",
-        {integer("num_critics", d.num_critics, "K, number of critics")
-             .range(2, 64),
-         integer("target_subset", d.target_subset,
-                 "M critics drawn at random for the target min; 0 = all")
-             .range(0, 64),
-         int_list("hidden", d.hidden,
-                  "hidden layer sizes of every network, e.g. [256, 256]")
-             .range(1, 65536),
-         real("actor_lr", d.actor_lr, "Adam learning rate of the actor")
-             .at_least(0),
-         real("critic_lr", d.critic_lr, "Adam learning rate of the critics")
-             .at_least(0),
-         real("discount", d.discount, "discount gamma").range(0, 1),
-         real("tau", d.tau, "Polyak rate of the target networks").range(0, 1),
-         real("policy_noise", d.policy_noise,
-              "std of the target policy smoothing noise, in half box widths")
-             .at_least(0),
-         real("noise_clip", d.noise_clip,
-              "clip of the smoothing noise, in half box widths")
-             .at_least(0),
-         integer("policy_delay", d.policy_delay,
-                 "critic updates per actor and target update")
-             .range(1, 1000),
-         real("exploration_noise", d.exploration_noise,
-              "std of the behaviour noise, in half box widths")
-             .at_least(0)},
-        offers(),
-        {}};
-  }
-
-  static Config read_config(const sdk::Params &p) {
-    Config c;
-    c.read(p);
-    c.policy_noise = p.real("policy_noise");
-    c.noise_clip = p.real("noise_clip");
-    c.policy_delay = int(p.integer("policy_delay"));
-    c.exploration_noise = p.real("exploration_noise");
-    return c;
+        d.schema({{}, {}, d.deterministic_schema()}));
   }
 
   explicit Td3(const sdk::AlgorithmContext &ctx)
-      : Td3(ctx.setup, read_config(ctx.params), ctx.host) {}
+      : Td3(ctx.setup, read_config<Config>(ctx.params), ctx.host) {}
 
   Td3(const vmfer_algorithm_setup_t &setup, const Config &config,
       sdk::Host host)
@@ -226,7 +189,7 @@ class Td3 final : public sdk::nn::ActorCritic {
   sdk::nn::Mlp actor_, actor_target_;
   sdk::nn::Adam actor_opt_;
   sdk::nn::TanhBox head_;         // a = center + scale .* tanh(z)
-  std::vector<float> head_grad_;  // A x max_batch: dL/da, then dL/dz
+  std::vector<float> head_grad_;  // max_batch x A: dL/da, then dL/dz
 };
 
 }  // namespace vmfer::plugins

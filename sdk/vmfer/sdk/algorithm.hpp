@@ -40,14 +40,27 @@
 // and name the id in the descriptor's offers. Such functions are C entry
 // points: catch every exception inside them (the SDK's barrier covers only
 // its own tables). An exception from extension() itself reads as nullptr.
+//
+// Layouts. The SDK (this file and vmfer/sdk/nn/) writes the layout of an
+// array of floats as the ABI does: its sizes from the outermost index to the
+// innermost, the last one contiguous. n x A is n samples of A floats each,
+// sample i's j-th at i * A + j (sample-major: an action batch, the a_i of
+// the actor); K x n is critic k's n values at k * n + i (critic-major); K x
+// n x A is K blocks of n x A, g_k(s_i) at (k * n + i) * A (the action
+// gradients); n x K is sample i's K weights at i * K + k. A buffer sized for
+// the largest batch is written with max_batch for n (K x max_batch x A).
+// The networks' matrix products (vmfer/sdk/nn/blas.hpp, mlp.hpp,
+// kernels.hpp) read the same memory as column-major matrices, one column a
+// sample: their formulas give the matrices' shapes, rows x columns, marked
+// column-major, so that the n x d batch is the column-major d x n matrix.
 #pragma once
 
 #include <cstdint>
 
 #include <vmfer/algorithm.h>
 #include <vmfer/batch.h>
+#include <vmfer/ext/algorithm-critic-values.h>
 #include <vmfer/ext/algorithm-feedback.h>
-#include <vmfer/ext/critic-values.h>
 #include <vmfer/feedback/action-gradients.h>
 #include <vmfer/feedback/actor-actions.h>
 #include <vmfer/feedback/actor-weights.h>
@@ -79,7 +92,7 @@ class Algorithm {
   /// Ensemble feedback for samplers (vmfer/ext/algorithm-feedback.h with
   /// the kinds vmfer.feedback.action-gradients/1 and
   /// vmfer.feedback.actor-weights/1): return true and override both members
-  /// below. Each writes the K x n x d action gradients g_k(s_i) =
+  /// below. Each writes the K x n x A action gradients g_k(s_i) =
   /// dQ_k(s_i, a)/da at the actor's actions (critic-major, as
   /// vmfer_feedback_action_gradients.gradients) to gradients_out and the
   /// n x K weights of the critics in the actor loss (sample-major, rows >= 0
@@ -99,15 +112,15 @@ class Algorithm {
     throw Unsupported("this algorithm has no action gradients");
   }
   /// The actions a_i at which the last action_gradients() or
-  /// update_actor_with_gradients() took the gradients: n x d floats,
+  /// update_actor_with_gradients() took the gradients: n x A floats,
   /// sample-major, in a buffer of the algorithm's (sized for
   /// max_batch_size) that stays valid until its next call. With gradients,
   /// an override that returns non-null from construction on makes the SDK
   /// offer vmfer.feedback.actor-actions/1 too; nullptr (the default) offers
   /// no such kind.
   virtual const float *actor_actions() const { return nullptr; }
-  /// The critic-values extension (vmfer/ext/critic-values.h): return true
-  /// and override critic_values(), which writes Q_k(s_i, a_i) for the n
+  /// The critic-values extension (vmfer/ext/algorithm-critic-values.h): return
+  /// true and override critic_values(), which writes Q_k(s_i, a_i) for the n
   /// pairs (obs n x obs_dim, act n x action_dim, sample-major) to q_out,
   /// K x n floats critic-major, and must change nothing that a later call
   /// sees (no random draws, no updates). The SDK checks the pointers, n

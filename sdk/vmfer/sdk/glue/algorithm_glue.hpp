@@ -19,8 +19,8 @@
 
 #include <vmfer/algorithm.h>
 #include <vmfer/batch.h>
+#include <vmfer/ext/algorithm-critic-values.h>
 #include <vmfer/ext/algorithm-feedback.h>
-#include <vmfer/ext/critic-values.h>
 #include <vmfer/feedback/action-gradients.h>
 #include <vmfer/feedback/actor-actions.h>
 #include <vmfer/feedback/actor-weights.h>
@@ -42,7 +42,7 @@ struct AlgorithmInstance {
   // Ensemble feedback: the sources, their shapes, and the blocks' buffers.
   uint32_t max_batch = 0, action_dim = 0;
   bool ensemble = false;
-  std::vector<float> grads, weights;  // K x max_batch x d; max_batch x K
+  std::vector<float> grads, weights;  // K x max_batch x A; max_batch x K
   vmfer_feedback_action_gradients_shape_t grad_shape{};
   vmfer_feedback_actor_weights_shape_t weight_shape{};
   vmfer_feedback_source_t sources[3]{};

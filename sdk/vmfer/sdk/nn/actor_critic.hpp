@@ -73,8 +73,28 @@
 
 namespace vmfer::sdk::nn {
 
+/// An algorithm's own schema entries, by where they stand among those of
+/// ActorCriticConfig, in the order ActorCriticConfig::schema() lists them:
+///
+///   num_critics, target_subset   the ensemble (target_subset = false
+///                                leaves M out, for a target over all K)
+///   after_ensemble
+///   hidden, actor_lr, critic_lr  the networks
+///   after_networks
+///   discount, tau                the return and the target networks
+///   last
+struct OwnParams {
+  std::vector<Param> after_ensemble = {};
+  std::vector<Param> after_networks = {};
+  std::vector<Param> last = {};
+  bool target_subset = true;
+};
+
 /// The hyperparameters of every ensemble actor-critic, with the defaults of
-/// TD3 and SAC; an algorithm's Config derives from it and adds its own.
+/// TD3 and SAC; an algorithm's Config derives from it, adds its own and
+/// sets its defaults in its constructor. The schema of these parameters is
+/// written here once (schema()), and the algorithm's descriptor names only
+/// its own, by where they stand among them (Own).
 struct ActorCriticConfig {
   int num_critics = 2;    ///< K, ensemble size (>= 2)
   int target_subset = 0;  ///< M critics in the target min; 0 = all K
@@ -84,15 +104,102 @@ struct ActorCriticConfig {
   double discount = 0.99;   ///< gamma
   double tau = 0.005;       ///< Polyak rate of the target networks
 
+  /// Where an algorithm's own parameters stand among these (OwnParams).
+  using Own = OwnParams;
+
+  /// The descriptor's parameters: the shared ones, with this config's values
+  /// as defaults, and the algorithm's own where own puts them.
+  std::vector<Param> schema(const Own &own = {}) const {
+    return schema(own, "actor", "target networks");
+  }
+
   /// Reads the parameters above (the descriptor declares them).
-  void read(const Params &p) {
+  void read(const Params &p) { read(p, true); }
+
+  /// Reads them from a schema made with Own::target_subset =
+  /// with_target_subset (without it, target_subset keeps its value).
+  void read(const Params &p, bool with_target_subset) {
     num_critics = int(p.integer("num_critics"));
-    target_subset = int(p.integer("target_subset"));
+    if (with_target_subset) target_subset = int(p.integer("target_subset"));
     hidden = p.int_list("hidden");
     actor_lr = p.real("actor_lr");
     critic_lr = p.real("critic_lr");
     discount = p.real("discount");
     tau = p.real("tau");
+  }
+
+ protected:
+  /// schema() with the words of the docs that differ between families: what
+  /// the actor is called ("actor", "policy") and which networks have targets
+  /// ("target networks", "target critics").
+  std::vector<Param> schema(const Own &own, const char *actor,
+                            const char *targets) const {
+    std::vector<Param> out;
+    auto add = [&out](const std::vector<Param> &more) {
+      out.insert(out.end(), more.begin(), more.end());
+    };
+    out.push_back(integer("num_critics", num_critics, "K, number of critics")
+                      .range(2, 64));
+    if (own.target_subset)
+      out.push_back(
+          integer("target_subset", target_subset,
+                  "M critics drawn at random for the target min; 0 = all")
+              .range(0, 64));
+    add(own.after_ensemble);
+    out.push_back(int_list("hidden", hidden,
+                           "hidden layer sizes of every network, e.g. [256, "
+                           "256]")
+                      .range(1, 65536));
+    out.push_back(real("actor_lr", actor_lr,
+                       std::string("Adam learning rate of the ") + actor)
+                      .at_least(0));
+    out.push_back(
+        real("critic_lr", critic_lr, "Adam learning rate of the critics")
+            .at_least(0));
+    add(own.after_networks);
+    out.push_back(real("discount", discount, "discount gamma").range(0, 1));
+    out.push_back(real("tau", tau, std::string("Polyak rate of the ") + targets)
+                      .range(0, 1));
+    add(own.last);
+    return out;
+  }
+};
+
+/// The parameters of a deterministic actor in the action box, TD3's
+/// (Fujimoto et al. 2018), with its defaults: the target policy smoothing,
+/// the behaviour noise (both in half box widths) and the policy delay. An
+/// algorithm's Config that has them derives from it as well.
+struct DeterministicActorConfig {
+  double policy_noise = 0.2;       ///< sigma of target smoothing (x scale)
+  double noise_clip = 0.5;         ///< c, clip of the smoothing noise (x scale)
+  int policy_delay = 2;            ///< critic steps per actor step
+  double exploration_noise = 0.1;  ///< behaviour noise std (x scale)
+
+  /// Their schema entries, with this config's values as defaults (for
+  /// OwnParams::last); note is added to the doc of policy_noise.
+  std::vector<Param> deterministic_schema(const std::string &note = "") const {
+    return {real("policy_noise", policy_noise,
+                 "std of the target policy smoothing noise, in half box "
+                 "widths" +
+                     (note.empty() ? note : " " + note))
+                .at_least(0),
+            real("noise_clip", noise_clip,
+                 "clip of the smoothing noise, in half box widths")
+                .at_least(0),
+            integer("policy_delay", policy_delay,
+                    "critic updates per actor and target update")
+                .range(1, 1000),
+            real("exploration_noise", exploration_noise,
+                 "std of the behaviour noise, in half box widths")
+                .at_least(0)};
+  }
+
+  /// Reads them (the descriptor declares them).
+  void read_deterministic(const Params &p) {
+    policy_noise = p.real("policy_noise");
+    noise_clip = p.real("noise_clip");
+    policy_delay = int(p.integer("policy_delay"));
+    exploration_noise = p.real("exploration_noise");
   }
 };
 
@@ -138,6 +245,30 @@ class ActorCritic : public Algorithm {
             VMFER_FEEDBACK_ACTOR_WEIGHTS};
   }
 
+  /// The descriptor of an ActorCritic plugin: its id, name, description and
+  /// parameters (its Config's schema()), version 1.0.0 unless given, and
+  /// what an ActorCritic offers (offers()).
+  static Descriptor describe(std::string id, std::string name,
+                             std::string description, std::vector<Param> params,
+                             std::string version = "1.0.0") {
+    return {std::move(id),
+            std::move(name),
+            std::move(version),
+            std::move(description),
+            std::move(params),
+            offers(),
+            {}};
+  }
+
+  /// A Config read from the host's parameters by its read(), for the
+  /// constructor from an AlgorithmContext.
+  template <class Config>
+  static Config read_config(const Params &p) {
+    Config c;
+    c.read(p);
+    return c;
+  }
+
   /// K critics, one critic update per environment step.
   vmfer_algorithm_info_t info() const override {
     return {uint32_t(num_critics_), 1};
@@ -176,7 +307,7 @@ class ActorCritic : public Algorithm {
     checked_actor_step(b, gradients_out, weights_out, true);
   }
 
-  /// The a_i of the last actor step (A x n): where the action gradients were
+  /// The a_i of the last actor step (n x A): where the action gradients were
   /// taken.
   const float *actor_actions() const override { return action_.data(); }
   const float *last_actions() const { return action_.data(); }
@@ -364,7 +495,7 @@ class ActorCritic : public Algorithm {
   std::vector<float> low_, high_, center_, scale_;  ///< the action box
   Rng rng_;
   CriticEnsemble critics_;
-  // Sized once from max_batch: the actor's actions a_i (A x n; also the
+  // Sized once from max_batch: the actor's actions a_i (n x A; also the
   // scratch of the target actions a'), the target min (n) and y (n).
   std::vector<float> action_, target_q_, y_;
 
@@ -382,7 +513,7 @@ class ActorCritic : public Algorithm {
   int num_critics_, target_size_;
   std::vector<int> hidden_;
   double critic_lr_;
-  std::vector<float> gradients_;  // K x A x max_batch
+  std::vector<float> gradients_;  // K x max_batch x A
   std::vector<uint32_t> subset_, scratch_;
   uint64_t critic_updates_ = 0, actor_updates_ = 0;
 };

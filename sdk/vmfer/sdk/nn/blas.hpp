@@ -7,7 +7,8 @@
 // to choose beta = 0 (Eigen's `dst = A * B` first zeroes dst, one extra pass).
 //
 // Every matrix is column-major; a batch of n vectors of size d is a d x n
-// matrix with leading dimension d (sample-major in memory, as vmfer_batch_t).
+// matrix with leading dimension d: the n x d buffer, sample-major, of
+// vmfer_batch_t and of the SDK's layouts (vmfer/sdk/algorithm.hpp, Layouts).
 #pragma once
 
 #ifndef EIGEN_USE_BLAS

@@ -1,8 +1,9 @@
 // vmfer/sdk/nn/critics.hpp -- an ensemble of K Q-networks with their target
 // networks and optimisers, the common part of TD3, SAC and REDQ.
 //
-// Each critic Q_k maps the column [s; a] (obs_dim + action_dim) to a scalar.
-// For a batch of n samples (column-major, obs_dim x n and action_dim x n):
+// Each critic Q_k maps the vector [s; a] (obs_dim + action_dim) to a scalar.
+// For a batch of n samples (n x obs_dim and n x action_dim, as
+// vmfer_batch_t):
 //
 //   td_step:     delta_k,i = Q_k(s_i, a_i) - y_i
 //                L_k = (1/n) sum_i w_i delta_k,i^2       (one Adam step per k)
@@ -173,7 +174,7 @@ class CriticEnsemble {
   const Mlp &critic(int k) const { return q_[k]; }
   Mlp &target(int k) { return q_target_[k]; }
 
-  /// Q_k(s, a) for n samples; value(k) holds the 1 x n result. split_over
+  /// Q_k(s, a) for n samples; value(k) holds the n results. split_over
   /// (nullptr: on the calling thread) spreads the pass over those workers
   /// (Mlp::forward); never from inside each().
   void forward(int k, const float *obs, const float *act, int n,
@@ -262,7 +263,7 @@ class CriticEnsemble {
     return stats;
   }
 
-  /// g_k = dQ_k/da (action_dim x n) at the inputs of the last forward(k).
+  /// g_k = dQ_k/da (n x action_dim) at the inputs of the last forward(k).
   /// split_over as for forward().
   void action_gradient(int k, int n, float *out,
                        Workers *split_over = nullptr) {
@@ -293,7 +294,7 @@ class CriticEnsemble {
   }
 
  private:
-  // The critic input [s; a]: (obs_dim + action_dim) x n.
+  // The critic input [s; a]: n x (obs_dim + action_dim).
   void fill_input(Mlp &net, const float *obs, const float *act, int n) const {
     float *x = net.input();
     const int d = obs_dim_ + action_dim_;

@@ -22,8 +22,14 @@
 
 namespace vmfer::sdk::nn::kernels {
 
+// Every function here is inline (the AVX2 versions too: their target
+// attribute does not make them so), so that the header can be included by
+// every source file of a plugin: each translation unit emits the kernels it
+// uses, and the linker keeps one copy. inline changes only the linkage, not
+// the code: a caller without AVX2 never inlines an AVX2 function, and the
+// bodies are inlined into both versions as before.
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define VMFER_NN_KERNEL_AVX2 __attribute__((target("avx2")))
+#define VMFER_NN_KERNEL_AVX2 __attribute__((target("avx2"))) inline
 #define VMFER_NN_KERNEL_BODY __attribute__((always_inline)) inline
 namespace detail {
 /// Whether the CPU runs AVX2 (decided once per process).

@@ -63,6 +63,24 @@ struct SoftActorCriticConfig : ActorCriticConfig {
   double initial_alpha = 1.0;  ///< temperature at the start
   bool autotune = true;        ///< tune alpha towards entropy -|A|
 
+  /// The descriptor's parameters: ActorCriticConfig's, alpha_lr after the
+  /// networks' and initial_alpha and autotune after tau, then the
+  /// algorithm's own where own puts them (after those).
+  std::vector<Param> schema(const Own &own = {}) const {
+    Own all = own;
+    all.after_networks.insert(
+        all.after_networks.begin(),
+        real("alpha_lr", alpha_lr, "Adam learning rate of log alpha")
+            .at_least(0));
+    all.last.insert(
+        all.last.begin(),
+        {real("initial_alpha", initial_alpha, "initial temperature alpha")
+             .at_least(1e-8),
+         boolean("autotune", autotune,
+                 "tune alpha so that the entropy approaches -|A|")});
+    return ActorCriticConfig::schema(all, "policy", "target critics");
+  }
+
   void read(const Params &p) {
     ActorCriticConfig::read(p);
     alpha_lr = p.real("alpha_lr");
@@ -102,7 +120,7 @@ class SoftActorCritic : public ActorCritic {
   /// weights_out is not nullptr, the weights w_ik with which each critic
   /// enters it (n x K, sample-major).
   virtual void actor_q(int n, float *q_pi, float *weights_out) = 0;
-  /// dL_pi/da_i = -(1/n) dQ_pi/da_i into dl_da (A x n), from the K
+  /// dL_pi/da_i = -(1/n) dQ_pi/da_i into dl_da (n x A), from the K
   /// critics' gradients g_k (K x n x A, critic-major), after actor_q().
   virtual void actor_q_gradient(int n, const float *grads, float *dl_da) = 0;
 

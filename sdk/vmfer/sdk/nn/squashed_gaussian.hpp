@@ -1,8 +1,9 @@
 // vmfer/sdk/nn/squashed_gaussian.hpp -- the tanh-squashed Gaussian policy
 // head of SAC (Haarnoja et al. 2018, appendix C), batched.
 //
-// The policy network's output H (2A x n) holds the mean m (rows 0..A-1) and
-// the log standard deviation (rows A..2A-1), clamped to [-20, 2]. With
+// The policy network's output H (n x 2A) holds, for each sample, the mean m
+// (entries 0..A-1) and the log standard deviation (entries A..2A-1), clamped
+// to [-20, 2]. With
 // reparameterisation noise eps ~ N(0, I):
 //
 //   u = m + sigma .* eps,  sigma = exp(clamp(l)),  t = tanh(u)
@@ -14,7 +15,7 @@
 // log-Jacobian of the affine map to the action box is left out, so the
 // entropy target -|A| means the same for every box.
 //
-// backward turns dL/da (A x n) and dL/dlogpi (n) into dL/dH (2A x n),
+// backward turns dL/da (n x A) and dL/dlogpi (n) into dL/dH (n x 2A),
 // holding eps fixed (the reparameterisation trick):
 //
 //   dL/du_j = dL/da_j * scale_j * (1 - t_j^2) + dL/dlogpi * 2 t_j
@@ -45,8 +46,8 @@ class SquashedGaussian {
         t_(std::size_t(action_dim) * max_batch, 0.0f),
         sigma_(std::size_t(action_dim) * max_batch, 0.0f) {}
 
-  /// Draws a = center + scale .* tanh(m + sigma .* eps) for n columns of head
-  /// (2A x n); writes action_out (A x n) and, if not nullptr, logp_out (n).
+  /// Draws a = center + scale .* tanh(m + sigma .* eps) for n samples of head
+  /// (n x 2A); writes action_out (n x A) and, if not nullptr, logp_out (n).
   /// Keeps eps, t and sigma for backward.
   void sample(const float *head, int n, Rng &rng, float *action_out,
               float *logp_out) {
@@ -86,7 +87,7 @@ class SquashedGaussian {
             scale_[j] * std::tanh(head[std::size_t(i) * 2 * A + j]);
   }
 
-  /// dL/dH (2A x n) of the last sample(head, n) from dl_da (A x n) and
+  /// dL/dH (n x 2A) of the last sample(head, n) from dl_da (n x A) and
   /// dl_dlogp (n).
   void backward(const float *head, int n, const float *dl_da,
                 const float *dl_dlogp, float *dl_dhead) const {
@@ -110,7 +111,7 @@ class SquashedGaussian {
  private:
   int a_ = 0;
   std::vector<float> scale_, center_;
-  std::vector<float> eps_, t_, sigma_;  // A x max_batch each
+  std::vector<float> eps_, t_, sigma_;  // max_batch x A each
 };
 
 }  // namespace vmfer::sdk::nn

@@ -1,12 +1,12 @@
 // vmfer/sdk/nn/tanh_box.hpp -- the deterministic policy head of TD3 and
 // DDPG-like algorithms: a network output z squashed into the action box.
 //
-// For n columns of z (A x n, column-major) and the box [low, high]:
+// For n outputs z (n x A) and the box [low, high]:
 //
 //   a = center + scale .* tanh(z),   center = (high + low)/2,
 //                                    scale = (high - low)/2
 //
-// and, given dL/da (A x n), the backward pass through the head:
+// and, given dL/da (n x A), the backward pass through the head:
 //
 //   dL/dz = dL/da .* scale .* (1 - tanh(z)^2)
 //
@@ -69,7 +69,7 @@ class TanhBox {
   const std::vector<float> &scale() const { return scale_; }
   const std::vector<float> &center() const { return center_; }
 
-  /// a = center + scale .* tanh(z) for n <= max_batch columns; keeps tanh(z)
+  /// a = center + scale .* tanh(z) for n <= max_batch samples; keeps tanh(z)
   /// for backward().
   void forward(const float *z, int n, float *action_out) {
     check_n(n);
@@ -81,10 +81,10 @@ class TanhBox {
     map(z, n, action_out, nullptr);
   }
 
-  /// tanh(z) of the last forward(): A x n.
+  /// tanh(z) of the last forward(): n x A.
   const float *last_tanh() const { return t_.data(); }
 
-  /// dL/dz = dL/da .* scale .* (1 - tanh(z)^2) for the n columns of the last
+  /// dL/dz = dL/da .* scale .* (1 - tanh(z)^2) for the n samples of the last
   /// forward(z, n). dl_dz may alias dl_da.
   void backward(const float *dl_da, int n, float *dl_dz) const {
     check_n(n);
@@ -116,7 +116,7 @@ class TanhBox {
 
   int a_ = 0, max_batch_ = 0;
   std::vector<float> scale_, center_;
-  std::vector<float> t_;  // tanh(z) of the last forward: A x max_batch
+  std::vector<float> t_;  // tanh(z) of the last forward: max_batch x A
 };
 
 }  // namespace vmfer::sdk::nn

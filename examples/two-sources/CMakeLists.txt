@@ -1,0 +1,8 @@
+# An algorithm of two source files built against an installed vmfer
+# (README.md):
+#   cmake -S . -B build -DCMAKE_PREFIX_PATH=<vmfer prefix> -DCMAKE_BUILD_TYPE=Release
+#   cmake --build build
+cmake_minimum_required(VERSION 3.25)
+project(two-sources LANGUAGES CXX)
+find_package(vmfer 1.0 REQUIRED)
+vmfer_add_plugin(lower-mean SOURCES lower_mean.cpp actor.cpp LIBRARIES vmfer::nn)
