@@ -94,6 +94,7 @@ vmfer_host_part(report USES core SOURCES
   report/aggregate.cpp
   report/report.cpp
   report/runs.cpp
+  report/csv.cpp
   report/groups.cpp
   report/statistics.cpp
   report/tables.cpp

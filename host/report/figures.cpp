@@ -57,6 +57,13 @@ void save(Report &rep, const std::string &name, const std::string &svg_text) {
   rep.figures.push_back(name);
 }
 
+/// The runs of a group, for messages: their folders, comma-separated.
+std::string run_list(const Group &g) {
+  std::string out;
+  for (const Scored &r : g.runs) out += (out.empty() ? "" : ", ") + r.run->dir;
+  return out;
+}
+
 void curves_figure(Report &rep, Task &t) {
   svg::Panel panel;
   panel.title = std::string("evaluation ") + metric_name(t.goal);
@@ -65,19 +72,31 @@ void curves_figure(Report &rep, Task &t) {
                          : "return (sum of rewards per episode)";
   if (t.goal) panel.fixed_y = true, panel.y_min = 0, panel.y_max = 1;
   std::vector<svg::LegendEntry> legend;
+  std::string apart;  // variants whose seeds share no evaluation step
   for (const Group &g : t.groups) {
-    std::vector<std::pair<std::vector<double>, std::vector<double>>> in;
-    for (const Scored &r : g.runs)
-      in.emplace_back(r.run->eval.values("step"),
-                      r.run->eval.values(metric_column(t.goal)));
-    const Curve c = aggregate(in, true);
-    if (c.dropped)
-      rep.warnings.push_back(t.name + " " + g.variant.label() +
-                             ": the runs were evaluated at different steps; "
-                             "the curve shows the steps all of them have");
+    std::vector<const CsvSummary *> files;
+    for (const Scored &r : g.runs) files.push_back(&r.run->eval);
+    std::vector<std::string> problems;
+    const Curve c =
+        merged_curves(files, {metric_column(t.goal)}, true, problems).front();
+    for (const std::string &p : problems)
+      rep.warnings.push_back(p + " (read again for the learning curves)");
     svg::Series s;
     s.label = g.variant.label() + " (" + std::to_string(g.runs.size()) +
               (g.runs.size() == 1 ? " seed)" : " seeds)");
+    if (c.x.empty() && c.dropped) {
+      rep.warnings.push_back(
+          t.name + " " + g.variant.label() +
+          ": the runs have no evaluation step in common (" + run_list(g) +
+          "); the figure has no curve of them, the table pools their final "
+          "performance");
+      s.label += ": no evaluation step in common, no curve";
+      apart += (apart.empty() ? "" : ", ") + g.variant.label();
+    } else if (c.dropped) {
+      rep.warnings.push_back(t.name + " " + g.variant.label() +
+                             ": the runs were evaluated at different steps; "
+                             "the curve shows the steps all of them have");
+    }
     s.color = rep.colors[g.variant];
     s.dashed = g.variant.baseline();
     s.x = c.x;
@@ -87,13 +106,19 @@ void curves_figure(Report &rep, Task &t) {
     legend.push_back({s.label, s.color, s.dashed});
     panel.series.push_back(std::move(s));
   }
+  std::string note =
+      "mean over seeds; band: \u00b11 sample standard deviation over seeds "
+      "(variants with 2 or more seeds); dashed: baseline (actor_sampler = "
+      "same)";
+  if (!apart.empty()) {
+    note += ". No curve of " + apart +
+            ": its seeds have no evaluation step in common (the table pools "
+            "them)";
+    panel.empty = "no evaluation step common to all seeds";
+  }
   t.curves_file = unique_name(rep, "curves-" + file_part(t.name));
   save(rep, t.curves_file,
-       svg::line_chart(t.name + ": learning curves",
-                       "mean over seeds; band: \u00b11 sample standard "
-                       "deviation over seeds (variants with 2 or more seeds); "
-                       "dashed: baseline (actor_sampler = same)",
-                       {panel}, legend));
+       svg::line_chart(t.name + ": learning curves", note, {panel}, legend));
 }
 
 /// The vMF diagnostics of train.csv: one panel per metric.
@@ -133,13 +158,17 @@ void vmf_series(Report &rep, const Task &t, const Group &g, const char *part,
                          (n == 1 && n == g.runs.size() ? " seed)" : " seeds)"),
                      rep.colors[g.variant],
                      std::string(part) == "critic_sampler"};
+  std::vector<const CsvSummary *> files;
+  for (const Run *r : with) files.push_back(&r->train);
+  std::vector<std::string> ys;
+  for (const VmfMetric &m : kVmfMetrics)
+    ys.push_back(std::string(part) + "/" + m.metric);
+  std::vector<std::string> problems;
+  const std::vector<Curve> curves = merged_curves(files, ys, true, problems);
+  for (const std::string &p : problems)
+    rep.warnings.push_back(p + " (read again for the vMF diagnostics)");
   for (std::size_t i = 0; i < panels.size(); ++i) {
-    std::vector<std::pair<std::vector<double>, std::vector<double>>> in;
-    for (const Run *r : with)
-      in.emplace_back(
-          r->train.values("step"),
-          r->train.values(std::string(part) + "/" + kVmfMetrics[i].metric));
-    const Curve c = aggregate(in, true);
+    const Curve &c = curves[i];
     svg::Series s{e.label, e.color, e.dashed, c.x, c.mean, c.lo, c.hi};
     panels[i].series.push_back(std::move(s));
   }

@@ -23,16 +23,30 @@ void pool_run(Report &rep, const Task &t, const Run *r,
          "eval.csv has no success_rate, other runs of " + name + " have"});
     return;
   }
-  const std::vector<double> all = r->eval.values(metric_column(t.goal));
-  std::vector<double> v;
-  for (double x : all)
-    if (std::isfinite(x)) v.push_back(x);
-  if (v.empty()) {
+  // A non-finite evaluation (a diverged policy, or a broken file) leaves
+  // the run out: scored from its other rows it would report a number the
+  // run did not reach, or another evaluation's as its final one.
+  const char *metric = metric_column(t.goal);
+  const int c = r->eval.column(metric);
+  if (c < 0) {
     rep.excluded.push_back(
         {r->dir, "unusable",
-         std::string("eval.csv has no ") + metric_column(t.goal) + " values"});
+         std::string("eval.csv has no ") + metric + " values"});
     return;
   }
+  if (const NonFinite &bad = r->eval.non_finite[std::size_t(c)]; bad.count) {
+    rep.excluded.push_back(
+        {r->dir, "non-finite",
+         r->eval.path + ":" + std::to_string(bad.line) + ": " + metric +
+             " is " +
+             (bad.text.empty() ? "empty" : "'" + clip(bad.text) + "'") +
+             (bad.count > 1 ? " (and in " + std::to_string(bad.count - 1) +
+                                  " more row" + (bad.count > 2 ? "s" : "") + ")"
+                            : std::string()) +
+             "; a run with a non-finite evaluation is not scored"});
+    return;
+  }
+  const std::vector<double> v = r->eval.last(metric, rep.opt.last);
   const unsigned last = rep.opt.last;
   const std::size_t n = std::min<std::size_t>(last, v.size());
   const std::vector<double> tail(v.end() - std::ptrdiff_t(n), v.end());
@@ -55,7 +69,7 @@ void pool_run(Report &rep, const Task &t, const Run *r,
 
 void Report::collect() {
   for (const std::string &dir : find_run_folders(opt.inputs))
-    runs.push_back(read_run(dir));
+    runs.push_back(read_run(dir, opt.last));
 
   // Pooled candidates by task; the task is a goal task when any of its
   // finished runs has success rates.

@@ -6,11 +6,15 @@
 //   runs.hpp/.cpp        reading run folders: finding them, config.toml,
 //                        their state (status.toml, log.txt), eval.csv and
 //                        train.csv, the shooting task's action log
+//   csv.hpp/.cpp         the CSV files, read one row at a time: what a
+//                        run's files hold (their last rows, steps out of
+//                        order, non-finite cells) without keeping each row
 //   groups.hpp/.cpp      the model: runs pooled into tasks and variants,
 //                        each run's final performance, the runs left out
 //   statistics.hpp/.cpp  mean and sd over seeds, the improvement over the
 //                        baseline and its bootstrap, averages over tasks,
-//                        mean curves
+//                        mean curves (the files read again side by side,
+//                        decimated to what a figure shows)
 //   robust.hpp/.cpp      aggregate statistics for few seeds (IQM,
 //                        probability of improvement, performance profiles)
 //   aggregate.cpp        those statistics of every group, and over tasks

@@ -1,7 +1,6 @@
 #include "report/runs.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -18,54 +17,6 @@ namespace vmfer::host::report {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string trim(const std::string &s) {
-  std::size_t b = 0, e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r'))
-    --e;
-  return s.substr(b, e - b);
-}
-
-std::vector<std::string> split(const std::string &line) {
-  std::vector<std::string> cells;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = line.find(',', start);
-    cells.push_back(trim(line.substr(start, comma - start)));
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return cells;
-}
-
-/// A cell as a number: "" and "nan" are NaN; anything else must parse fully.
-/// Returns "" or what is wrong.
-const char *parse_number(const std::string &cell, double &out) {
-  if (cell.empty()) {
-    out = NAN;
-    return "";
-  }
-  errno = 0;
-  char *end = nullptr;
-  const double v = std::strtod(cell.c_str(), &end);
-  if (end != cell.c_str() + cell.size()) return "is not a number";
-  if (errno == ERANGE && std::isinf(v)) return "is out of range";
-  // Non-finite values are no measurement: treated as an empty cell.
-  out = std::isfinite(v) ? v : NAN;
-  return "";
-}
-
-/// At most n bytes of s, with anything but printable ASCII as '?', for
-/// messages.
-std::string clip(const std::string &s, std::size_t n = 40) {
-  std::string out;
-  for (std::size_t i = 0; i < s.size() && i < n; ++i) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    out += c >= 0x20 && c < 0x7F ? char(c) : '?';
-  }
-  return s.size() <= n ? out : out + "...";
-}
 
 bool is_file(const fs::path &p) {
   std::error_code ec;
@@ -103,66 +54,6 @@ std::string toml_error(const std::string &file, const toml::parse_error &e) {
 }
 
 }  // namespace
-
-// --- CSV ---------------------------------------------------------------------
-
-int Csv::column(const std::string &name) const {
-  for (std::size_t c = 0; c < header.size(); ++c)
-    if (header[c] == name) return int(c);
-  return -1;
-}
-
-std::vector<double> Csv::values(const std::string &name) const {
-  std::vector<double> out;
-  const int c = column(name);
-  if (c < 0) return out;
-  out.reserve(rows.size());
-  for (const auto &r : rows) out.push_back(r[std::size_t(c)]);
-  return out;
-}
-
-Csv read_csv(const std::string &path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw CsvError(path + ": cannot read");
-  Csv csv;
-  csv.path = path;
-  std::string line;
-  std::size_t number = 0;
-  while (std::getline(f, line)) {
-    ++number;
-    if (trim(line).empty()) continue;
-    if (csv.header.empty()) {
-      csv.header = split(line);
-      std::set<std::string> seen;
-      for (const auto &h : csv.header) {
-        if (h.empty())
-          throw CsvError(path + ":" + std::to_string(number) +
-                         ": empty column name in the header");
-        if (!seen.insert(h).second)
-          throw CsvError(path + ":" + std::to_string(number) + ": column '" +
-                         clip(h) + "' appears twice");
-      }
-      continue;
-    }
-    const std::vector<std::string> cells = split(line);
-    if (cells.size() != csv.header.size())
-      throw CsvError(path + ":" + std::to_string(number) + ": " +
-                     std::to_string(cells.size()) +
-                     (cells.size() == 1 ? " cell" : " cells") +
-                     ", the header has " + std::to_string(csv.header.size()));
-    std::vector<double> row(cells.size());
-    for (std::size_t c = 0; c < cells.size(); ++c)
-      if (const char *wrong = parse_number(cells[c], row[c]); *wrong)
-        throw CsvError(path + ":" + std::to_string(number) + ": column '" +
-                       clip(csv.header[c]) + "': '" + clip(cells[c]) + "' " +
-                       wrong);
-    csv.rows.push_back(std::move(row));
-    csv.lines.push_back(number);
-  }
-  if (f.bad()) throw CsvError(path + ": read error");
-  if (csv.header.empty()) throw CsvError(path + ":1: no header row");
-  return csv;
-}
 
 // --- finding run folders
 // ------------------------------------------------------
@@ -242,6 +133,8 @@ const char *state_name(State s) {
       return "unreadable";
     case State::NoEvaluations:
       return "no evaluations";
+    case State::Disordered:
+      return "steps out of order";
   }
   return "?";
 }
@@ -259,6 +152,10 @@ std::string Run::setting_text(const std::string &key) const {
 }
 
 namespace {
+
+/// After the first step out of order: what it usually means.
+const char *const kTwoWriters =
+    "; two processes wrote this run folder at once?";
 
 void read_state(Run &run) {
   const fs::path dir(run.dir);
@@ -318,7 +215,7 @@ void read_state(Run &run) {
   run.detail = "no status.toml, and log.txt has no 'finished after' line";
 }
 
-void read_eval(Run &run) {
+void read_eval(Run &run, std::size_t keep) {
   const std::string path = (fs::path(run.dir) / "eval.csv").string();
   if (!is_file(path)) {
     run.state = State::Unreadable;
@@ -326,25 +223,33 @@ void read_eval(Run &run) {
     return;
   }
   try {
-    run.eval = read_csv(path);
+    CsvReader reader(path);
+    for (const char *need : {"step", "return_mean"})
+      if (reader.column(need) < 0) {
+        run.state = State::Unreadable;
+        run.detail = path + ": no column '" + need + "'";
+        return;
+      }
+    run.eval = summarise_csv(reader, keep);
   } catch (const CsvError &e) {
     run.state = State::Unreadable;
     run.detail = e.what();
     return;
   }
-  for (const char *need : {"step", "return_mean"})
-    if (run.eval.column(need) < 0) {
-      run.state = State::Unreadable;
-      run.detail = path + ": no column '" + need + "'";
-      return;
-    }
-  if (run.eval.rows.empty()) {
+  if (run.eval.rows == 0) {
     run.state = State::NoEvaluations;
     run.detail = path + " has no rows";
     return;
   }
-  for (double s : run.eval.values("success_rate"))
-    if (!std::isnan(s)) run.goal = true;
+  if (!run.eval.disorder.empty()) {
+    run.state = State::Disordered;
+    run.detail = run.eval.disorder + kTwoWriters;
+    return;
+  }
+  // A goal task's runs have a success rate in some row.
+  const int c = run.eval.column("success_rate");
+  run.goal =
+      c >= 0 && run.eval.non_finite[std::size_t(c)].count < run.eval.rows;
 }
 
 void read_train(Run &run) {
@@ -354,19 +259,25 @@ void read_train(Run &run) {
     return;
   }
   try {
-    run.train = read_csv(path);
-    if (run.train.column("step") < 0) {
-      run.train = Csv();
+    CsvReader reader(path);
+    if (reader.column("step") < 0) {
       run.train_problem = path + ": no column 'step'";
+      return;
     }
+    run.train = summarise_csv(reader, 1);
   } catch (const CsvError &e) {
     run.train_problem = e.what();
+    return;
+  }
+  if (!run.train.disorder.empty()) {
+    run.state = State::Disordered;
+    run.detail = run.train.disorder + kTwoWriters;
   }
 }
 
 }  // namespace
 
-Run read_run(const std::string &dir) {
+Run read_run(const std::string &dir, std::size_t keep) {
   Run run;
   run.dir = dir;
   const std::string file = (fs::path(dir) / "config.toml").string();
@@ -396,7 +307,7 @@ Run read_run(const std::string &dir) {
     run.seed = *v;
   }
   read_state(run);
-  if (run.state == State::Finished) read_eval(run);
+  if (run.state == State::Finished) read_eval(run, keep);
   if (run.state == State::Finished) read_train(run);
   return run;
 }
@@ -427,7 +338,7 @@ std::string find_action_log(const Run &run, std::string &configured) {
 }
 
 ActionLog read_action_log(const std::string &path) {
-  const Csv csv = read_csv(path);
+  CsvReader csv(path);
   const int ci = csv.column("instance"), cs = csv.column("step"),
             c0 = csv.column("a0"), c1 = csv.column("a1");
   for (auto [c, name] :
@@ -435,14 +346,15 @@ ActionLog read_action_log(const std::string &path) {
     if (c < 0) throw CsvError(path + ":1: no column '" + name + "'");
   ActionLog log;
   log.path = path;
-  for (std::size_t i = 0; i < csv.rows.size(); ++i) {
-    const auto &r = csv.rows[i];
+  while (csv.next()) {
+    const auto &r = csv.row();
     if (std::isnan(r[std::size_t(ci)]))
-      throw CsvError(path + ":" + std::to_string(csv.lines[i]) +
+      throw CsvError(path + ":" + std::to_string(csv.line()) +
                      ": empty instance");
-    log.rows.push_back({r[std::size_t(ci)],
-                        cs >= 0 ? r[std::size_t(cs)] : double(i + 1),
-                        r[std::size_t(c0)], r[std::size_t(c1)]});
+    log.rows.push_back(
+        {r[std::size_t(ci)],
+         cs >= 0 ? r[std::size_t(cs)] : double(log.rows.size() + 1),
+         r[std::size_t(c0)], r[std::size_t(c1)]});
   }
   return log;
 }

@@ -5,33 +5,12 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "report/csv.hpp"
+
 namespace vmfer::host::report {
-
-/// A malformed CSV file; the message starts with "file:line: ".
-struct CsvError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-/// A numeric CSV file: one header row, then rows of numbers with as many
-/// cells as the header. An empty cell (or "nan") reads as NaN.
-struct Csv {
-  std::string path;
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  std::vector<std::size_t> lines;  ///< the file's line number of each row
-
-  /// Index of a column, or -1.
-  int column(const std::string &name) const;
-  /// The values of a column, top to bottom (empty if it is missing).
-  std::vector<double> values(const std::string &name) const;
-};
-
-/// Reads a CSV file; throws CsvError (file:line: what is wrong).
-Csv read_csv(const std::string &path);
 
 /// The run folders under the inputs: an input holding config.toml is a run
 /// folder, any other folder is searched recursively (a run folder's own
@@ -48,6 +27,9 @@ enum class State {
   Unfinished,  ///< no status.toml and no "finished after" in log.txt
   Unreadable,  ///< status.toml, eval.csv missing or malformed
   NoEvaluations,
+  /// The steps of eval.csv or train.csv repeat or go back (two processes
+  /// wrote the folder at once)
+  Disordered,
 };
 
 const char *state_name(State s);
@@ -67,17 +49,19 @@ struct Run {
   State state = State::Unreadable;
   std::string detail;  ///< why a run is not finished or not readable
 
-  Csv eval;
+  CsvSummary eval;    ///< its last `keep` rows (read_run)
   bool goal = false;  ///< eval.csv has success rates
-  Csv train;          ///< empty header when train.csv is missing or bad
+  CsvSummary train;   ///< its last row; empty header when missing or bad
   std::string train_problem;
 };
 
 /// Reads a run folder. Throws ConfigError when config.toml is missing,
 /// unreadable or has no env/algorithm plugin; every other problem becomes
-/// the run's state and detail. eval.csv is read for finished runs only,
-/// train.csv for runs with evaluations.
-Run read_run(const std::string &dir);
+/// the run's state and detail. eval.csv is read for finished runs only
+/// (its last `keep` rows kept), train.csv for runs with evaluations (its
+/// last row kept); steps that repeat or go back in either make the run
+/// Disordered.
+Run read_run(const std::string &dir, std::size_t keep);
 
 /// The rows of a shooting action log (instance,step,seed,a0,a1,reward).
 struct ActionLog {

@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <set>
 
 namespace vmfer::host::report {
@@ -69,33 +70,147 @@ double resampled_mean(const std::vector<double> &values, HostRng &rng) {
   return sum / double(n);
 }
 
-Curve aggregate(
-    const std::vector<std::pair<std::vector<double>, std::vector<double>>>
-        &runs,
-    bool band) {
-  std::map<double, std::vector<double>> at;
-  for (const auto &[xs, ys] : runs) {
-    std::set<double> seen;
-    for (std::size_t i = 0; i < xs.size() && i < ys.size(); ++i)
-      if (std::isfinite(xs[i]) && std::isfinite(ys[i]) &&
-          seen.insert(xs[i]).second)
-        at[xs[i]].push_back(ys[i]);
+Decimator::Decimator(double lo, double hi, std::size_t columns)
+    : lo_(lo), hi_(hi), columns_(std::max<std::size_t>(columns, 1)) {}
+
+void Decimator::add(double x, double mean, double lo, double hi) {
+  const Point p{x, mean, lo, hi};
+  if (bucketed_) return add_to_column(p);
+  all_.push_back(p);
+  if (all_.size() <= 2 * columns_) return;
+  bucketed_ = true;
+  for (const Point &q : all_) add_to_column(q);
+  all_.clear();
+  all_.shrink_to_fit();
+}
+
+void Decimator::add_to_column(const Point &p) {
+  double at = hi_ > lo_ ? (p.x - lo_) / (hi_ - lo_) : 0.0;
+  if (!(at >= 0)) at = 0;  // NaN too
+  const long column =
+      long(std::min(at * double(columns_), double(columns_ - 1)));
+  if (column != column_) {
+    close_column();
+    column_ = column;
+    min_ = max_ = p;
+    band_lo_ = p.lo, band_hi_ = p.hi;
+    return;
   }
-  Curve c;
-  for (const auto &[x, ys] : at) {
-    if (ys.size() != runs.size()) {
-      c.dropped = true;
+  if (p.mean < min_.mean) min_ = p;
+  if (p.mean > max_.mean) max_ = p;
+  band_lo_ = std::fmin(band_lo_, p.lo);
+  band_hi_ = std::fmax(band_hi_, p.hi);
+}
+
+void Decimator::close_column() {
+  if (column_ < 0) return;
+  Point a = min_, b = max_;
+  if (b.x < a.x) std::swap(a, b);
+  a.lo = b.lo = band_lo_;
+  a.hi = b.hi = band_hi_;
+  out_.push_back(a);
+  if (b.x != a.x) out_.push_back(b);
+}
+
+void Decimator::finish(Curve &c, bool band) {
+  if (bucketed_) {
+    close_column();
+    column_ = -1;
+  } else {
+    out_.swap(all_);
+  }
+  for (const Point &p : out_) {
+    c.x.push_back(p.x);
+    c.mean.push_back(p.mean);
+    if (band) {
+      c.lo.push_back(p.lo);
+      c.hi.push_back(p.hi);
+    }
+  }
+  out_.clear();
+}
+
+namespace {
+
+/// One run's file in merged_curves(): its reader at the current row.
+struct Source {
+  std::unique_ptr<CsvReader> reader;
+  int step = -1;
+  std::vector<int> columns;  ///< of the ys (-1: missing)
+  bool live = false;
+};
+
+void advance(Source &s, std::vector<std::string> &problems) {
+  try {
+    s.live = s.reader->next();
+    // A file changed since read_run checked it: a step that is no number
+    // would never be the smallest, so the file ends here.
+    if (s.live && !std::isfinite(s.reader->row()[std::size_t(s.step)])) {
+      problems.push_back(s.reader->path() + ":" +
+                         std::to_string(s.reader->line()) +
+                         ": step is not a number");
+      s.live = false;
+    }
+  } catch (const CsvError &e) {
+    problems.push_back(e.what());
+    s.live = false;
+  }
+}
+
+}  // namespace
+
+std::vector<Curve> merged_curves(const std::vector<const CsvSummary *> &runs,
+                                 const std::vector<std::string> &ys, bool band,
+                                 std::vector<std::string> &problems) {
+  std::vector<Curve> curves(ys.size());
+  const std::size_t n = runs.size();
+  if (n == 0) return curves;
+  double lo = INFINITY, hi = -INFINITY;
+  std::vector<Source> sources(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    lo = std::min(lo, runs[i]->first_step);
+    hi = std::max(hi, runs[i]->last_step);
+    Source &s = sources[i];
+    try {
+      s.reader = std::make_unique<CsvReader>(runs[i]->path);
+    } catch (const CsvError &e) {
+      problems.push_back(e.what());
       continue;
     }
-    const double m = mean_of(ys), s = sd_of(ys);
-    c.x.push_back(x);
-    c.mean.push_back(m);
-    if (band && runs.size() >= 2) {
-      c.lo.push_back(m - s);
-      c.hi.push_back(m + s);
-    }
+    s.step = s.reader->column("step");
+    for (const std::string &y : ys) s.columns.push_back(s.reader->column(y));
+    if (s.step >= 0) advance(s, problems);
   }
-  return c;
+  std::vector<Decimator> kept(ys.size(), Decimator(lo, hi, kCurveColumns));
+  const bool with_band = band && n >= 2;
+  std::vector<double> values;
+  for (;;) {
+    double x = INFINITY;
+    for (const Source &s : sources)
+      if (s.live) x = std::min(x, s.reader->row()[std::size_t(s.step)]);
+    if (!(x < INFINITY)) break;
+    for (std::size_t k = 0; k < ys.size(); ++k) {
+      values.clear();
+      for (const Source &s : sources) {
+        if (!s.live || s.reader->row()[std::size_t(s.step)] != x) continue;
+        const int c = s.columns[k];
+        const double v = c < 0 ? NAN : s.reader->row()[std::size_t(c)];
+        if (std::isfinite(v)) values.push_back(v);
+      }
+      if (values.size() == n) {
+        const double m = mean_of(values), sd = sd_of(values);
+        kept[k].add(x, m, m - sd, m + sd);
+      } else if (!values.empty()) {
+        curves[k].dropped = true;
+      }
+    }
+    for (Source &s : sources)
+      if (s.live && s.reader->row()[std::size_t(s.step)] == x)
+        advance(s, problems);
+  }
+  for (std::size_t k = 0; k < ys.size(); ++k)
+    kept[k].finish(curves[k], with_band);
+  return curves;
 }
 
 namespace {
@@ -109,8 +224,8 @@ void summarise(Group &g) {
   g.sd = sd_of(s);
   std::vector<double> wall, cpu;
   for (const Scored &r : g.runs) {
-    const auto w = r.run->train.values("wall_time_s");
-    const auto c = r.run->train.values("cpu_time_s");
+    const auto w = r.run->train.last("wall_time_s", 1);
+    const auto c = r.run->train.last("cpu_time_s", 1);
     if (!w.empty() && std::isfinite(w.back())) wall.push_back(w.back());
     if (!c.empty() && std::isfinite(c.back())) cpu.push_back(c.back());
   }

@@ -35,12 +35,48 @@ struct Curve {
   bool dropped = false;  ///< some x were not in every run
 };
 
-/// The curve of runs given as (x, y) columns; with band, mean -/+ one SD
-/// when there are 2 or more runs.
-Curve aggregate(
-    const std::vector<std::pair<std::vector<double>, std::vector<double>>>
-        &runs,
-    bool band);
+/// The most points a curve of a figure keeps per column of its x range
+/// (Decimator): two, of kCurveColumns columns, more than a figure's pixels.
+inline constexpr std::size_t kCurveColumns = 640;
+
+/// The points of a curve, given in x order, cut down to what a figure can
+/// show: kept whole up to 2 * columns points; beyond that, [lo, hi] of x is
+/// cut into `columns` equal columns and each keeps two points, those of its
+/// lowest and of its highest mean (in x order), both with the column's
+/// lowest lo and highest hi as their band. A spike stays in the figure
+/// however long the run, and the points kept do not grow with it.
+class Decimator {
+ public:
+  Decimator(double lo, double hi, std::size_t columns);
+  void add(double x, double mean, double lo, double hi);
+  /// The points kept, into c (lo and hi only when `band`).
+  void finish(Curve &c, bool band);
+
+ private:
+  struct Point {
+    double x, mean, lo, hi;
+  };
+  void add_to_column(const Point &p);
+  void close_column();
+
+  double lo_, hi_;
+  std::size_t columns_;
+  std::vector<Point> all_, out_;
+  bool bucketed_ = false;
+  long column_ = -1;
+  Point min_{}, max_{};
+  double band_lo_ = 0, band_hi_ = 0;
+};
+
+/// The curves of runs, one per column of `ys`, read again from the runs'
+/// CSV files (eval.csv or train.csv, whose steps read_run found rising) one
+/// row at a time, all files side by side: the mean over runs (with band,
+/// -/+ one SD when there are 2 or more) at each step where every run has a
+/// finite value, decimated (Decimator). A file that cannot be read again
+/// adds its error to `problems`.
+std::vector<Curve> merged_curves(const std::vector<const CsvSummary *> &runs,
+                                 const std::vector<std::string> &ys, bool band,
+                                 std::vector<std::string> &problems);
 
 /// Per variant: the mean improvement over the tasks that have one.
 struct Average {

@@ -314,7 +314,7 @@ void draw_panel(Doc &doc, const Panel &panel, double ox, double oy, double pw,
   draw_axes(doc, f.xr, f.yr, x0, y0, x1, y1, panel.x_label, panel.y_label,
             ox + 16);
   if (!data) {
-    doc.text((x0 + x1) / 2, (y0 + y1) / 2, "no data",
+    doc.text((x0 + x1) / 2, (y0 + y1) / 2, panel.empty,
              std::string(kMiddle) + " fill=\"#888\"", 13);
     return;
   }

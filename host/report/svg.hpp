@@ -33,6 +33,7 @@ struct Panel {
   std::vector<Series> series;
   bool fixed_y = false;  ///< use [y_min, y_max] instead of the data's range
   double y_min = 0, y_max = 1;
+  std::string empty = "no data";  ///< shown when no series has a point
 };
 
 struct LegendEntry {

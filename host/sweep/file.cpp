@@ -122,6 +122,38 @@ std::string label_for(const std::string &key, const toml::node &v) {
                   text);
 }
 
+/// A variant's name, which names run folders: letters, digits and
+/// . _ + = -, and not starting with '.': "." and ".." are folders already
+/// (the sweep folder and the one above it; a sweep of one axis would write
+/// its run there), and any other name starting with '.' is a hidden folder.
+void check_variant_name(const std::string &name, const std::string &at) {
+  std::string shown;  // the name as a message shows it
+  for (char c : name.substr(0, 40))
+    shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  if (name.size() > 40) shown += "...";
+  const std::string is = at + " '" + shown + "': ";
+  if (name.empty())
+    throw ConfigError(is +
+                      "a variant name is part of folder names: it "
+                      "cannot be empty");
+  if (name == "." || name == "..")
+    throw ConfigError(is + "a variant name is part of folder names, and " +
+                      (name == "."
+                           ? "'.' is the sweep folder itself: the run would "
+                             "have no folder of its own"
+                           : "'..' is the folder above the sweep folder: the "
+                             "run would be written outside the sweep folder"));
+  if (name[0] == '.')
+    throw ConfigError(is +
+                      "a variant name is part of folder names: one starting "
+                      "with '.' would be a hidden folder");
+  for (char c : name)
+    if (!folder_char(c))
+      throw ConfigError(is +
+                        "a variant name is part of folder names: letters, "
+                        "digits and . _ + = - only");
+}
+
 /// A key of the grid or of a variant: "table.key", or "plugin_paths".
 void check_key(const std::string &key, const std::string &at,
                const std::string &context) {
@@ -181,9 +213,17 @@ class Reader {
     std::error_code ec;
     if (!fs::is_regular_file(path_, ec))
       throw ConfigError(path_ + ": no such sweep file");
+    std::ifstream f(path_, std::ios::binary);
+    std::ostringstream text;
+    text << f.rdbuf();
+    if (!f) throw ConfigError(path_ + ": cannot read the sweep file");
+    return read_text(text.str());
+  }
+
+  SweepFile read_text(const std::string &text) {
     toml::table t;
     try {
-      t = toml::parse_file(path_);
+      t = toml::parse(text, path_);
     } catch (const toml::parse_error &e) {
       const auto &src = e.source();
       throw ConfigError(path_ + ":" + std::to_string(src.begin.line) + ":" +
@@ -346,11 +386,7 @@ class Reader {
       for (const auto &[vk, vv] : entries) {
         const std::string vname(vk->str());
         const std::string at = where(*vk);
-        if (vname.empty() || vname[0] == '.' ||
-            !std::all_of(vname.begin(), vname.end(), folder_char))
-          throw ConfigError(at + ": " + context + " '" + vname +
-                            "': a variant name is part of folder names: "
-                            "letters, digits and . _ + = - only");
+        check_variant_name(vname, at + ": " + context);
         const toml::table *overrides = vv->as_table();
         if (!overrides)
           throw ConfigError(at + ": " + context + " '" + vname +
@@ -446,6 +482,10 @@ std::string locate(const std::string &message, const RunSpec &run) {
 
 SweepFile read_sweep_file(const std::string &path) {
   return Reader(path).read();
+}
+
+SweepFile parse_sweep_file(const std::string &text, const std::string &path) {
+  return Reader(path).read_text(text);
 }
 
 std::vector<std::string> host_sets_before() { return {"run.threads=1"}; }

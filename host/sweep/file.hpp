@@ -37,6 +37,10 @@ struct SweepFile {
 /// column and key.
 SweepFile read_sweep_file(const std::string &path);
 
+/// The same for the text of a sweep file named `path` (configuration files
+/// it names are still looked for on disk, relative to path's folder).
+SweepFile parse_sweep_file(const std::string &text, const std::string &path);
+
 /// The overrides the sweep gives every run, before (threads) and after
 /// (progress) the sweep file's own.
 std::vector<std::string> host_sets_before();

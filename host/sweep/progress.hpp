@@ -25,6 +25,10 @@ struct Record {
   uint64_t log_offset = 0;
   int code = 0;
   double seconds = 0;
+  /// How a failed run ended: "exit 1", or "exit 0, but status.toml says
+  /// 'running' at step 0 of 300" for a process that ended without the
+  /// host finishing the run.
+  std::string ending;
 };
 
 struct Board {

@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 
 #include "core/errors.hpp"
 #include "core/text.hpp"
+#include "sweep/run_folder.hpp"
 
 namespace fs = std::filesystem;
 
@@ -18,6 +20,24 @@ namespace {
 
 constexpr int kTickMs = 50;
 constexpr std::size_t kTailLines = 15;
+
+/// Why a run whose process exited 0 is not finished ("" when it is): the
+/// run folder's status.toml is the trainer's word on it, and a process
+/// can end with 0 without the trainer deciding it (a plugin that calls
+/// exit(0) in the middle of a run).
+std::string not_finished(const std::string &run_dir) {
+  const std::optional<Status> s = read_status(run_dir);
+  if (!s)
+    return "the run folder has no readable status.toml: the run did not "
+           "finish";
+  if (s->state == "finished") return "";
+  std::string at;
+  if (s->steps > 0)
+    at = " at step " + std::to_string(s->step) + " of " +
+         std::to_string(s->steps);
+  return "status.toml says '" + s->state + "'" + at +
+         ": the run did not finish";
+}
 
 }  // namespace
 
@@ -176,8 +196,12 @@ void Coordinator::ended(const Outcome &o) {
   }
   r.code = o.code;
   r.seconds = o.seconds;
+  r.ending = "exit " + std::to_string(o.code);
   const std::string took = duration_text(o.seconds);
-  if (o.code == 0) {
+  const std::string unfinished =
+      o.code == 0 ? not_finished(plan_.dir_abs(o.index)) : std::string();
+  if (!unfinished.empty()) r.ending += ", but " + unfinished;
+  if (o.code == 0 && unfinished.empty()) {
     r.state = State::Finished;
     const double steps = double(std::max<int64_t>(plan_.steps[o.index], 1));
     const double covered = 1.0 - double(plan_.prior[o.index].step) / steps;
@@ -188,9 +212,9 @@ void Coordinator::ended(const Outcome &o) {
     progress_.say("sweep: interrupted " + name + " after " + took + on(r.rank));
   } else {
     r.state = State::Failed;
-    std::string text = "sweep: FAILED " + name + " (exit " +
-                       std::to_string(o.code) + ") after " + took + on(r.rank) +
-                       "; the end of " + plan_.log(o.index) + ":";
+    std::string text = "sweep: FAILED " + name + " (" + r.ending + ") after " +
+                       took + on(r.rank) + "; the end of " +
+                       plan_.log(o.index) + ":";
     for (const std::string &line :
          log_tail(plan_.log_abs(o.index), r.log_offset, kTailLines))
       text += "\n    " + line;

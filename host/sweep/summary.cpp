@@ -57,9 +57,8 @@ int finish(const Plan &plan, const Board &board, bool interrupted,
   progress.say(t);
   for (std::size_t i = 0; i < board.records.size(); ++i)
     if (board.records[i].state == State::Failed)
-      progress.say("sweep: failed: " + plan.file.runs[i].name + " (exit " +
-                   std::to_string(board.records[i].code) + "), log " +
-                   plan.log(i));
+      progress.say("sweep: failed: " + plan.file.runs[i].name + " (" +
+                   board.records[i].ending + "), log " + plan.log(i));
   if (stopped || pending)
     progress.say("sweep: the same command again resumes the sweep");
   if (!interrupted && finished + skipped > 0 && plan.report)

@@ -1,6 +1,6 @@
 # Fuzz targets (libFuzzer) for every reader of outside input: the TOML
 # configuration with its validation, --set overrides, plugin descriptors and
-# schemas, checkpoints.
+# schemas, checkpoints, the sweep file, report's CSV files.
 #
 # In every build each target is also an ordinary program (fuzz_main.cpp) that
 # ctest runs over the seed corpus and the regressions (crashes found, kept):
@@ -12,7 +12,7 @@ set(VMFER_FUZZ_SECONDS 5 CACHE STRING "seconds of fuzzing per target in ctest")
 # instrumentation cannot be linked on their own); the configuration targets
 # resolve against the plugin folder of another build, when given.
 set(VMFER_FUZZ_PLUGIN_DIR "" CACHE PATH "built-in plugin folder for the fuzzing build")
-set(targets config set descriptor checkpoint)
+set(targets config set descriptor checkpoint sweep_file report_csv)
 add_custom_target(vmfer_fuzzers)
 foreach(t ${targets})
   set(exe fuzz_${t})
@@ -23,8 +23,14 @@ foreach(t ${targets})
     add_executable(${exe} fuzz_${t}.cpp fuzz_main.cpp)
   endif()
   target_link_libraries(${exe} PRIVATE vmfer_host_core)
+  # The sweep file parser and report's CSV reader live in their parts.
+  if(t STREQUAL "sweep_file")
+    target_link_libraries(${exe} PRIVATE vmfer_host_sweep)
+  elseif(t STREQUAL "report_csv")
+    target_link_libraries(${exe} PRIVATE vmfer_host_report)
+  endif()
   target_include_directories(${exe} PRIVATE "${PROJECT_SOURCE_DIR}/host")
-  set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+  set_target_properties(${exe} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/tests")
   add_dependencies(vmfer_fuzzers ${exe})
   set(corpus "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t}")
   set(regressions "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t}")

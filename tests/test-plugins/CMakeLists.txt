@@ -83,4 +83,9 @@ foreach(flaw NONE RESERVED NEEDS_ONLY UNLISTED STALE HEAVY)
   target_compile_definitions(${name} PRIVATE CARELESS_${flaw} SAMPLER_ID="${name}")
   list(APPEND test_plugins ${name})
 endforeach()
+# quitter.cpp: an environment that ends the process with status 0 in the
+# middle of a run (exit(0) or _exit(0)), which `vmfer sweep` must count as
+# a failed run.
+vmfer_add_plugin(quitter SOURCES quitter.cpp OUTPUT_DIR "${out}" NO_INSTALL)
+list(APPEND test_plugins quitter)
 add_custom_target(vmfer_test_plugins DEPENDS ${test_plugins})

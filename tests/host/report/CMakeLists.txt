@@ -11,3 +11,6 @@ target_compile_definitions(report_test PRIVATE VMFER_PYTHON="${VMFER_PYTHON}")
 # The aggregate statistics (IQM, probability of improvement, performance
 # profiles, stratified bootstrap) against hand-computed values.
 vmfer_add_test(report_robust_test SOURCES robust_test.cpp LIBRARIES vmfer_host)
+# Damaged run folders (steps out of order, non-finite evaluations, seeds
+# apart) and an eval.csv far longer than a figure.
+vmfer_add_test(report_faults_test SOURCES report_faults_test.cpp LIBRARIES vmfer_host NEEDS_HOST)

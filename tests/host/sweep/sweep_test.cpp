@@ -356,6 +356,55 @@ TEST_CASE("a bad sweep file is refused with file, line and key", "[sweep]") {
     CHECK_THAT(refused("[grid]\n\"env.plugin\" = [\"a b\", \"a-b\"]\n"),
                Catch::Contains("which name runs alike ('a-b')"));
   }
+  SECTION("a variant named . or .. or hidden, and why") {
+    const std::string up =
+        refused("[variants.method]\n\"..\" = { \"run.seed\" = 1 }\n");
+    CHECK_THAT(up, Catch::Contains(f + ":2:1: [variants.method] '..': ") &&
+                       Catch::Contains("'..' is the folder above the sweep "
+                                       "folder: the run would be written "
+                                       "outside the sweep folder"));
+    CHECK_THAT(up, !Catch::Contains("letters, digits"));
+    CHECK_THAT(refused("[variants.method]\n\".\" = {}\n"),
+               Catch::Contains("'.' is the sweep folder itself"));
+    CHECK_THAT(refused("[variants.method]\n\".x\" = {}\n"),
+               Catch::Contains("one starting with '.' would be a hidden "
+                               "folder"));
+    CHECK_THAT(refused("[variants.method]\n\"a/b\" = {}\n"),
+               Catch::Contains("'a/b': a variant name is part of folder "
+                               "names: letters, digits and . _ + = - only"));
+  }
+}
+
+TEST_CASE("a run whose process exits 0 without finishing counts as failed",
+          "[sweep]") {
+  TempDir tmp;
+  // quitter-env (a test plugin) ends the process with status 0 at its
+  // 150th step: with exit(0), or with _exit(0), which no handler of the
+  // host sees; status.toml is left "running" either way.
+  const std::string f = write(
+      tmp / "s.toml", "out = \"" + (tmp / "out") + "\"\n" + tiny_set(300) +
+                          "[grid]\n"
+                          "\"env.plugin\" = [\"quitter-env\"]\n"
+                          "\"env.how\" = [\"exit\", \"_exit\"]\n"
+                          "\"algorithm.plugin\" = [\"random\"]\n"
+                          "[variants.at]\n"
+                          "mid = { \"env.exit_at\" = 150 }\n");
+  const Result r = run_vmfer("sweep " + sh(f) + " --jobs 2");
+  INFO(r.err);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("2 runs: 0 finished, 2 failed"));
+  // _exit(0): exit code 0, and the status file says why it failed.
+  CHECK_THAT(r.err,
+             Catch::Contains("FAILED quitter-env__exit_random_mid (exit 0, "
+                             "but status.toml says 'running'") &&
+                 Catch::Contains("the run did not finish) after"));
+  CHECK_THAT(r.err, Catch::Contains("failed: quitter-env__exit_random_mid "
+                                    "(exit 0, but status.toml says "
+                                    "'running'"));
+  CHECK_THAT(r.err, Catch::Contains("FAILED quitter-env_exit_random_mid ("));
+  CHECK(state_of(tmp / "out/quitter-env__exit_random_mid") == "running");
+  // Not reported as finished runs.
+  CHECK_THAT(r.err, !Catch::Contains("writing the report"));
 }
 
 TEST_CASE("the example sweeps in configs/ resolve", "[sweep][configs]") {
