@@ -1,4 +1,4 @@
-// bench_in_situ: what an actor sampler costs beside a learner, in one
+// bench_in_situ: what a sampler costs beside a learner, in one
 // process, with the sampler's structures as cold as the learner leaves them.
 //
 // bench_samplers times sample() and update() back to back, so a sampler's
@@ -16,6 +16,10 @@
 //   every second update: sample(256) from the sampler, gather that batch,
 //   update_actor_with_gradients, update() the sampler with the feedback
 //   (the K action gradients and the actor weights of the step).
+//
+// A sampler that consumes TD errors (per, per-rank) serves the critic
+// stream instead: it draws the critic batch, whose TD errors it gets back
+// through update(), and the actor batch is drawn uniformly outside it.
 //
 // The learner does the same work whatever the sampler (the gradients are
 // taken even for uniform, which ignores them), so the difference between
@@ -95,6 +99,7 @@ struct Arm {
   std::unique_ptr<Library> lib;
   std::unique_ptr<Sampler> s;
   bool feedback = false;  // the sampler wants the action gradients
+  bool critic = false;    // the sampler wants TD errors: the critic stream
   uint64_t ring = 0;
   std::vector<uint64_t> gen;
   // Per block: updates per CPU second; over all blocks: seconds in the
@@ -116,10 +121,13 @@ std::unique_ptr<Arm> make_arm(const std::string &id, uint64_t n) {
                   {}, &err);
   if (!arm->s) fail("create " + id + ": " + err);
   const std::vector<std::string> kinds = arm->s->feedback();
-  arm->feedback = std::find(kinds.begin(), kinds.end(),
-                            VMFER_FEEDBACK_ACTION_GRADIENTS) != kinds.end();
-  if (!kinds.empty() && !arm->feedback)
-    fail(id + " wants feedback other than action gradients");
+  auto wants = [&](const char *kind) {
+    return std::find(kinds.begin(), kinds.end(), kind) != kinds.end();
+  };
+  arm->feedback = wants(VMFER_FEEDBACK_ACTION_GRADIENTS);
+  arm->critic = wants(VMFER_FEEDBACK_TD_ERROR);
+  if (!kinds.empty() && arm->feedback == arm->critic)
+    fail(id + " wants feedback other than action gradients or TD errors");
   // The warm-up: every slot written once, generation 1.
   arm->gen.assign(n, 1);
   std::vector<uint64_t> slot(kBatch), gen(kBatch, 1);
@@ -197,6 +205,15 @@ int main(int argc, char **argv) {
   fb.grads.resize(std::size_t(kCritics) * kBatch * kAct);
   fb.weights.resize(std::size_t(kCritics) * kBatch);
   std::vector<uint64_t> slot(kBatch), one_slot(1), one_gen(1);
+  TdFeedback td_fb;
+  td_fb.gen.resize(kBatch);
+  // A batch from the arm's sampler, timed.
+  auto draw = [&](Arm &a, uint64_t *out) {
+    const auto ts = Clock::now();
+    if (a.s->sample(kBatch, 0.5, out, weight.data()) != VMFER_OK)
+      fail(a.id + ": sample: " + a.s->error());
+    a.sample_s += since(ts);
+  };
 
   auto block = [&](Arm &a, bool timed) {
     const double c0 = cpu_seconds();
@@ -210,14 +227,29 @@ int main(int argc, char **argv) {
       if (a.s->insert(one_slot, one_gen) != VMFER_OK)
         fail(a.id + ": insert: " + a.s->error());
       a.insert_s += since(ti);
-      for (uint64_t &x : slot) x = rng.below(n);
+      if (a.critic) {
+        draw(a, slot.data());
+      } else {
+        for (uint64_t &x : slot) x = rng.below(n);
+      }
       gather(slot.data());
       td3.update_critic(batch, td.data());
+      if (a.critic) {
+        td_fb.slot = slot;
+        for (uint32_t i = 0; i < kBatch; ++i) td_fb.gen[i] = a.gen[slot[i]];
+        td_fb.td = td;
+        const vmfer_feedback_t f = td_fb.fb();
+        const auto tu = Clock::now();
+        if (a.s->update(f) != VMFER_OK)
+          fail(a.id + ": update: " + a.s->error());
+        a.update_s += since(tu);
+      }
       if (!td3.actor_update_due()) continue;
-      const auto ts = Clock::now();
-      if (a.s->sample(kBatch, 0.5, fb.slot.data(), weight.data()) != VMFER_OK)
-        fail(a.id + ": sample: " + a.s->error());
-      a.sample_s += since(ts);
+      if (a.critic) {
+        for (uint64_t &x : fb.slot) x = rng.below(n);
+      } else {
+        draw(a, fb.slot.data());
+      }
       gather(fb.slot.data());
       td3.update_actor_with_gradients(batch, fb.grads.data(),
                                       fb.weights.data());
@@ -245,7 +277,7 @@ int main(int argc, char **argv) {
   std::printf(
       "td3 at Hopper sizes, N = %llu, %d rounds of %d updates per sampler\n",
       static_cast<unsigned long long>(n), rounds, per_block);
-  std::printf("%-18s %10s %10s %15s   %s\n", "actor sampler", "updates/s",
+  std::printf("%-18s %10s %10s %15s   %s\n", "sampler", "updates/s",
               "to uniform", "(middle half)",
               "us per actor update: sample / update / 2 inserts");
   const Arm &b = *arms[base_index];

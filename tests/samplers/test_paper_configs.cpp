@@ -1,4 +1,5 @@
-// The configs of the paper's experiments (configs/paper/) run through the
+// The configs of the paper's experiments (configs/paper/, and the reference
+// code's critic setting td3-per-reference) run through the
 // host with the samplers: a tiny budget per config (400 steps, a replay of
 // 300 slots so the ring overwrites and generations matter), then checks of
 // the resolved config and of the sampler diagnostics in train.csv.
@@ -54,10 +55,10 @@ std::map<std::string, std::vector<double>> read_csv(const fs::path &p) {
 
 TEST_CASE("every configs/paper config trains briefly with its samplers",
           "[samplers][configs]") {
-  const std::string name =
-      GENERATE("td3-uniform", "td3-vmf-rank", "td3-vmf-uncertainty",
-               "sac-uniform", "sac-vmf-rank", "sac-vmf-uncertainty", "sac-per",
-               "sac-per-vmf-rank", "sac-per-vmf-uncertainty");
+  const std::string name = GENERATE(
+      "td3-uniform", "td3-vmf-rank", "td3-vmf-uncertainty", "sac-uniform",
+      "sac-vmf-rank", "sac-vmf-uncertainty", "sac-per", "sac-per-vmf-rank",
+      "sac-per-vmf-uncertainty", "td3-per-reference");
   INFO(name);
   const fs::path cfg =
       fs::path(VMFER_SOURCE_DIR) / "configs" / "paper" / (name + ".toml");
@@ -79,7 +80,8 @@ TEST_CASE("every configs/paper config trains briefly with its samplers",
   const std::string resolved = read(out / "config.toml");
   const bool unc = name.find("vmf-uncertainty") != std::string::npos;
   const bool rank = name.find("vmf-rank") != std::string::npos;
-  const bool per = name.rfind("sac-per", 0) == 0;
+  const bool reference = name == "td3-per-reference";
+  const bool per = name.rfind("sac-per", 0) == 0 || reference;
   if (unc)
     CHECK(resolved.find("batches_per_actor_update = 10") != std::string::npos);
 
@@ -102,6 +104,11 @@ TEST_CASE("every configs/paper config trains briefly with its samplers",
     const auto ess = finite_column("actor_sampler/ess_frac");
     for (double v : ess) CHECK((v > 0.0 && v <= 1.0 + 1e-9));
     finite_column("actor_sampler/kappa_mean");
+  }
+  if (reference) {
+    // The reference code's PER: new transitions at 1e-8.
+    CHECK(resolved.find("initial_priority = 1e-08") != std::string::npos);
+    CHECK(csv.count("critic_sampler/priority_max") == 1);
   }
   if (per) {
     const auto ess = finite_column("critic_sampler/ess_frac");

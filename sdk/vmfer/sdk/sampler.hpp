@@ -4,10 +4,18 @@
 // Read by authors of samplers. A class derives from Sampler, has a static
 // descriptor() and a constructor from a SamplerContext, and overrides
 // insert() and sample(); the rest has defaults (no feedback consumed, one
-// batch per draw, update() ignores its feedback, save()/load() throw
-// Unsupported, extension() returns nullptr). The C tables are made from the
-// class by glue/sampler_glue.hpp; the library is exported with
-// VMFER_PLUGIN_LIBRARY (<vmfer/sdk/plugin.hpp>).
+// batch per actor update, update() ignores its feedback, save()/load()
+// throw Unsupported, extension() returns nullptr). A sampler that draws by
+// priorities learnt from feedback derives from replay::Prioritised
+// (<vmfer/sdk/replay/prioritised.hpp>) instead and writes its rule alone.
+//
+// Importance weights: sample() writes one per slot, in (0, 1]. The host
+// hands them to the algorithm with the batch (vmfer_batch_t::weight), and
+// the algorithm multiplies each sample's loss by its weight; the shipped
+// algorithms weight their critic loss and train the actor on the plain
+// mean. A sampler that does not correct a bias returns weights of 1. The C
+// tables are made from the class by glue/sampler_glue.hpp; the library is
+// exported with VMFER_PLUGIN_LIBRARY (<vmfer/sdk/plugin.hpp>).
 //
 // Extensions. The SDK offers vmfer.sampler.refresh/1 itself when
 // batches_per_draw() is above 1. Before that, it asks extension(id):
@@ -65,10 +73,28 @@ class Sampler {
   /// the setup's sources. Called once after construction; the result is
   /// cached. None by default.
   virtual std::vector<std::string> feedback() const { return {}; }
-  /// Batches per actor update (vmfer/ext/sampler-refresh.h), >= 1; the SDK
-  /// offers the refresh extension when it is above 1. Called once after
-  /// construction.
-  virtual uint32_t batches_per_draw() const { return 1; }
+  /// Batches the host draws from this sampler per actor update, >= 1,
+  /// including the one trained on (the parameter batches_per_actor_update
+  /// of the vMF samplers); the SDK offers the refresh extension
+  /// (vmfer/ext/sampler-refresh.h, whose function keeps the ABI's name
+  /// batches_per_draw) when it is above 1. Called once after construction.
+  virtual uint32_t batches_per_actor_update() const {
+    // A sampler written against 1.0 overrides batches_per_draw() instead.
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wdeprecated-declarations"
+#endif
+    return batches_per_draw();
+#if defined(__GNUC__) || defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+  }
+  /// The 1.0 name of batches_per_actor_update(), still asked when a
+  /// sampler overrides it; to be removed in 2.0.
+  [[deprecated("override batches_per_actor_update() instead")]] virtual uint32_t
+  batches_per_draw() const {
+    return 1;
+  }
   virtual void insert(uint32_t n, const uint64_t *slot,
                       const uint64_t *generation) = 0;
   virtual void sample(uint32_t n, double progress, uint64_t *slot_out,

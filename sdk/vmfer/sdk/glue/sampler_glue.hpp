@@ -34,7 +34,7 @@ struct SamplerInstance {
   vmfer_sampler_info_t info{};
   std::vector<std::string> kinds;       // what info.feedback points into
   std::vector<const char *> kind_ptrs;  // info.feedback
-  uint32_t batches = 1;
+  uint32_t batches = 1;                 // per actor update
   std::string error;
 
   static SamplerInstance &of(const vmfer_sampler_t *self) {
@@ -107,8 +107,11 @@ struct SamplerInstance {
     for (const std::string &k : kinds) kind_ptrs.push_back(k.c_str());
     info.feedback = kind_ptrs.empty() ? nullptr : kind_ptrs.data();
     info.feedback_count = static_cast<uint32_t>(kind_ptrs.size());
-    batches = obj->batches_per_draw();
-    require(batches >= 1, "sampler: batches_per_draw must be >= 1");
+    // vmfer/sampler.h: must be zero; the host refuses an instance whose
+    // info() says otherwise.
+    info.reserved = 0;
+    batches = obj->batches_per_actor_update();
+    require(batches >= 1, "sampler: batches_per_actor_update must be >= 1");
     c = {this,    &info_fn,       &last_error, &insert, &sample,
          &update, &get_extension, &save,       &load,   &destroy};
   }

@@ -60,8 +60,8 @@ inline double vmf_kappa(double r, std::uint32_t d) {
   return r * (static_cast<double>(d) - r2) / (1.0 - r2);
 }
 
-/// Fits sample i of a critic-major gradient array (num_critics x n x d
-/// floats: critic k, sample i starts at (k * n + i) * d; the layout of
+/// Fits sample i of a critic-major gradient array (K x n x d floats, K =
+/// num_critics: critic k, sample i starts at (k * n + i) * d; the layout of
 /// vmfer_feedback_action_gradients.gradients). weights holds the sample's K
 /// actor weights (w_k >= 0, summing to 1), or is nullptr for the first
 /// critic alone. scratch holds 2 * d doubles (caller-owned, no allocation
