@@ -35,3 +35,7 @@ report study-shooting/report --last 20 results/study-shooting
 # 8k-10k steps) and over the whole curve (all 20: how fast).
 report study-reach-her/report results/study-reach-her
 report study-reach-her/report-curve --last 20 results/study-reach-her
+# The authors' critic setting (the reference code's PER on the critic
+# batches), against the uniform baseline of the same seed and budget.
+report study-td3-per-reference/report results/study-td3-per-reference \
+  results/study-td3/hopper_td3-uniform_s0
