@@ -117,9 +117,17 @@ void add_sweep(CLI::App &app, Commands &c) {
       "sweep", "run a grid of configurations (worker processes or MPI ranks)");
   c.sweep->add_option("file", c.sweep_opt.file, "sweep file (TOML)")
       ->required();
-  c.sweep->add_option("--jobs", c.sweep_opt.jobs,
-                      "runs at a time (default: the number of cores; "
-                      "under mpirun/srun: 1 per rank)");
+  // 0 would be taken for the default (SweepOptions): refused, not guessed.
+  c.sweep
+      ->add_option("--jobs", c.sweep_opt.jobs,
+                   "runs at a time, at least 1 (default: the number of "
+                   "cores; under mpirun/srun: 1 per rank)")
+      ->check([](const std::string &s) -> std::string {
+        return s.find_first_not_of('0') == std::string::npos
+                   ? "give at least 1 run at a time, or leave --jobs out "
+                     "for the default (the number of cores)"
+                   : "";
+      });
   c.sweep->add_option("--out", c.sweep_opt.out,
                       "sweep folder (default: the file's `out`)");
   c.sweep->add_flag("--dry-run", c.sweep_opt.dry_run,
@@ -131,7 +139,7 @@ void add_render(CLI::App &app, Commands &c) {
   c.render = app.add_subcommand("render",
                                 "record a trained policy as an animated WebP");
   c.render->add_option("run", o.run_dir, "run folder")->required();
-  c.render->add_option("--episodes", o.episodes, "episodes")
+  c.render->add_option("--episodes", o.episodes, "episodes, 1 to 1000")
       ->capture_default_str();
   c.render->add_option("--out", o.out,
                        "output file (animated WebP; default "

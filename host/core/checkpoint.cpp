@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -90,13 +91,38 @@ void StateIn::short_read() const {
 // --- writer
 // -------------------------------------------------------------------
 
+namespace {
+
+/// checkpoint.vmfer.tmp.PID.N: a temporary of this writer alone, so that
+/// two writers never write or rename each other's file.
+std::string temporary_name(const std::string &run_dir) {
+  static std::atomic<uint64_t> count{0};
+  return (fs::path(run_dir) / kCheckpointFile).string() + ".tmp." +
+         std::to_string(::getpid()) + "." + std::to_string(count++);
+}
+
+}  // namespace
+
 CheckpointWriter::CheckpointWriter(const std::string &run_dir)
-    : tmp_((fs::path(run_dir) / kCheckpointFile).string() + ".tmp"),
+    : tmp_(temporary_name(run_dir)),
       final_((fs::path(run_dir) / kCheckpointFile).string()),
       dir_(run_dir) {
-  f_ = std::fopen(tmp_.c_str(), "wb");
-  if (!f_)
-    throw RunError(tmp_ + ": cannot write the checkpoint: " + sys_error());
+  // Made new (O_EXCL, never through a link): a file already at the name is
+  // a dead writer's leftover (the same pid and count), removed first.
+  int fd = -1;
+  for (int i = 0; i < 2 && fd < 0; ++i) {
+    fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0 && errno == EEXIST && i == 0) std::remove(tmp_.c_str());
+  }
+  if (fd >= 0) f_ = ::fdopen(fd, "wb");
+  if (!f_) {
+    const std::string why = sys_error();
+    if (fd >= 0) {
+      ::close(fd);
+      std::remove(tmp_.c_str());
+    }
+    throw RunError(tmp_ + ": cannot write the checkpoint: " + why);
+  }
   const Header placeholder{};
   if (std::fwrite(&placeholder, sizeof placeholder, 1, f_) != 1)
     throw RunError(tmp_ + ": cannot write the checkpoint: " + sys_error());
@@ -181,10 +207,45 @@ uint64_t CheckpointWriter::commit() {
 // --- reader
 // -------------------------------------------------------------------
 
-CheckpointReader::CheckpointReader(const std::string &path) : path_(path) {
+namespace {
+
+/// What is at `path` when it is not a regular file (or a link to one), for
+/// the message that refuses it: a folder, a FIFO or a device is no missing
+/// checkpoint.
+std::string not_a_file(const std::string &path) {
+  std::error_code ec;
+  const fs::file_status link = fs::symlink_status(path, ec);
+  if (link.type() == fs::file_type::not_found)
+    return "no checkpoint (the run has not written one)";
+  std::string what;
+  if (fs::is_symlink(link)) {
+    const fs::path target = fs::read_symlink(path, ec);
+    what = "a symbolic link to " + target.string() + ", ";
+  }
+  switch (fs::status(path, ec).type()) {
+    case fs::file_type::not_found:
+      return what + "which does not exist: no checkpoint";
+    case fs::file_type::directory:
+      return what + "a folder, not a checkpoint file";
+    case fs::file_type::fifo:
+      return what + "a FIFO (named pipe), not a checkpoint file";
+    case fs::file_type::character:
+    case fs::file_type::block:
+      return what + "a device, not a checkpoint file";
+    case fs::file_type::socket:
+      return what + "a socket, not a checkpoint file";
+    default:
+      return what + "not a regular file, so not a checkpoint";
+  }
+}
+
+}  // namespace
+
+CheckpointReader::CheckpointReader(const std::string &path, const char *purpose)
+    : path_(path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
-    throw ConfigError(path + ": no checkpoint (the run has not written one)");
+    throw ConfigError(path + ": " + not_a_file(path));
   f_ = std::fopen(path.c_str(), "rb");
   if (!f_)
     throw ConfigError(path + ": cannot read the checkpoint: " + sys_error());
@@ -249,7 +310,8 @@ CheckpointReader::CheckpointReader(const std::string &path) : path_(path) {
   if (c != h.body_crc)
     throw ConfigError(path +
                       ": the checkpoint is corrupted (checksum "
-                      "mismatch); it cannot be resumed");
+                      "mismatch); it cannot be " +
+                      purpose);
 }
 
 CheckpointReader::~CheckpointReader() {
@@ -296,7 +358,8 @@ vmfer_algorithm_setup_t algorithm_setup(const Config &config,
 }
 
 void restore_algorithm(const std::string &run_dir, AlgorithmHandle &alg) {
-  const CheckpointReader ck((fs::path(run_dir) / kCheckpointFile).string());
+  const CheckpointReader ck((fs::path(run_dir) / kCheckpointFile).string(),
+                            "rendered");
   alg.load(ck.read("algorithm"));
 }
 

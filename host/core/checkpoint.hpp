@@ -124,8 +124,11 @@ class CheckpointWriter {
 /// A checkpoint file, verified (header, size, checksum) on open.
 class CheckpointReader {
  public:
-  /// Throws ConfigError with the file and what is wrong with it.
-  explicit CheckpointReader(const std::string &path);
+  /// Throws ConfigError with the file and what is wrong with it; a damaged
+  /// file's message says that the run cannot be `purpose` ("resumed",
+  /// "rendered").
+  explicit CheckpointReader(const std::string &path,
+                            const char *purpose = "resumed");
   ~CheckpointReader();
   CheckpointReader(const CheckpointReader &) = delete;
   CheckpointReader &operator=(const CheckpointReader &) = delete;
@@ -151,8 +154,9 @@ vmfer_algorithm_setup_t algorithm_setup(const Config &config,
                                         const vmfer_env_spec_t &spec);
 
 /// Loads the algorithm state saved in RUN_DIR/checkpoint.vmfer into alg,
-/// which must have been created from the run's configuration. Throws
-/// ConfigError (no or unreadable checkpoint) or RunError.
+/// which must have been created from the run's configuration (for `vmfer
+/// render`: a damaged file "cannot be rendered"). Throws ConfigError (no or
+/// unreadable checkpoint) or RunError.
 void restore_algorithm(const std::string &run_dir, AlgorithmHandle &alg);
 
 }  // namespace vmfer::host

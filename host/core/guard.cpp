@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
 
 #include "core/identity.hpp"
@@ -56,6 +57,19 @@ extern "C" void on_fatal(int sig) {
   raise(sig);
 }
 
+/// exit() (or quick_exit()) while a plugin call is in progress: the host
+/// never ends the process from inside one, so the plugin did. Its status
+/// (0, often) would pass the run for a success: name the call instead, and
+/// end with kUndecidedExitCode.
+extern "C" void on_exit_in_call() {
+  static_assert(kUndecidedExitCode == 1, "the message names the code");
+  if (!g_current.load()) return;
+  report_current_call("\nvmfer: error: the process was ended by exit()");
+  put_both(
+      "vmfer: error: the host did not end the run; it failed (exit code 1)\n");
+  _exit(kUndecidedExitCode);
+}
+
 }  // namespace
 
 InCall::InCall(const Identity &who, const char *c)
@@ -79,6 +93,8 @@ void install_fatal_signal_handlers() {
     sa.sa_flags = SA_RESETHAND | SA_NODEFER;
     sigaction(kFatal[i], &sa, &g_previous[i]);
   }
+  std::atexit(on_exit_in_call);
+  std::at_quick_exit(on_exit_in_call);
 }
 
 void set_fault_log_fd(int fd) { g_log_fd.store(fd); }

@@ -6,7 +6,9 @@
 // and call in a process-wide slot. A fatal signal (SIGSEGV, SIGBUS, SIGFPE,
 // SIGILL, SIGABRT) then prints and logs, with async-signal-safe writes only,
 // where the process died, and dies with the same signal; a second SIGINT or
-// SIGTERM says which call it interrupts.
+// SIGTERM says which call it interrupts. exit() called by a plugin (the host
+// never calls it inside a plugin call) is reported the same way and ends the
+// process with kUndecidedExitCode instead of the plugin's status.
 #pragma once
 
 #include <cstddef>
@@ -32,8 +34,14 @@ class InCall {
   const InCall *outer_;
 };
 
+/// The exit code of a process that a plugin ended by exit() in a call: a
+/// failed run (errors.hpp), whatever status the plugin gave.
+inline constexpr int kUndecidedExitCode = 1;
+
 /// Installs the fatal-signal handlers (once per process). They chain to the
-/// handlers that were installed before (a sanitizer's, say).
+/// handlers that were installed before (a sanitizer's, say). Also registers
+/// the atexit (and at_quick_exit) handler that reports an exit() from inside
+/// a plugin call.
 void install_fatal_signal_handlers();
 
 /// The file descriptor of the run's log.txt that fatal-signal messages are

@@ -219,6 +219,24 @@ bool is_feature_id(const std::string &id) {
 
 namespace {
 
+/// Whether a plugin's version is "MAJOR.MINOR.PATCH" as plugin.h defines it:
+/// three dot-separated runs of decimal digits, nothing else.
+bool is_plugin_version(const std::string &v) {
+  int parts = 0;
+  std::size_t i = 0;
+  while (i < v.size()) {
+    const std::size_t start = i;
+    while (i < v.size() && v[i] >= '0' && v[i] <= '9') ++i;
+    if (i == start || i - start > 9) return false;
+    ++parts;
+    if (i == v.size()) break;
+    if (v[i] != '.' || parts == 3) return false;
+    ++i;
+    if (i == v.size()) return false;
+  }
+  return parts == 3;
+}
+
 /// Checks one of a descriptor's id lists (offers or needs).
 std::string validate_features(const char *what, const char *const *ids,
                               uint32_t count) {
@@ -248,8 +266,13 @@ std::string validate_descriptor(const vmfer_plugin_desc_t *d) {
   const std::string where = std::string("plugin '") + d->id + "': ";
   if (bounded_length(d->name, VMFER_NAME_SIZE) <= 0)
     return where + "name is missing, empty or too long";
-  if (bounded_length(d->version, VMFER_NAME_SIZE) <= 0)
+  const int version_length = bounded_length(d->version, VMFER_NAME_SIZE);
+  if (version_length <= 0)
     return where + "version is missing, empty or too long";
+  const std::string version(d->version, version_length);
+  if (!is_plugin_version(version))
+    return where + "version '" + version +
+           "' is not of the form MAJOR.MINOR.PATCH (three numbers)";
   if (bounded_length(d->description, VMFER_DESCRIPTION_SIZE) < 0)
     return where + "description is missing or too long";
   if (d->reserved != 0) return where + "reserved is not zero";

@@ -1,8 +1,14 @@
 #include "core/run_files.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -30,6 +36,42 @@ void write_atomically(const std::string &path, const std::string &text) {
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     throw RunError(path + ": cannot replace: " + std::strerror(errno));
+}
+
+/// The pid a lock file holds (0: none, or not a pid).
+long read_pid(int fd) {
+  char buf[32] = {};
+  if (::pread(fd, buf, sizeof buf - 1, 0) <= 0) return 0;
+  const long pid = std::strtol(buf, nullptr, 10);
+  return pid > 0 ? pid : 0;
+}
+
+/// Opens and locks path; -1 with errno EWOULDBLOCK (and *holder set) when
+/// another process holds it.
+int take_lock(const std::string &path, long *holder) {
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd =
+        ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+    if (fd < 0) return -1;
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      // The holder writes its pid just after it takes the lock.
+      for (int i = 0; i < 50 && !(*holder = read_pid(fd)); ++i) ::usleep(2000);
+      ::close(fd);
+      errno = err;
+      return -1;
+    }
+    // The owner removes the file before it lets go: a lock on a removed
+    // file owns nothing, so take the one now at the path.
+    struct stat held {
+    }, now{};
+    if (::fstat(fd, &held) == 0 && ::stat(path.c_str(), &now) == 0 &&
+        held.st_dev == now.st_dev && held.st_ino == now.st_ino)
+      return fd;
+    ::close(fd);
+  }
+  errno = EAGAIN;
+  return -1;
 }
 
 std::string toml_string(const std::string &s) {
@@ -118,6 +160,46 @@ void CsvTable::load(StateIn &in) {
     for (auto &cell : r) cell = in.get_string();
   }
   if (!columns_.empty()) rewrite();
+}
+
+RunLock::RunLock(const std::string &run_dir, bool writable_only)
+    : path_((fs::path(run_dir) / kLockFile).string()) {
+  long holder = 0;
+  fd_ = take_lock(path_, &holder);
+  if (fd_ < 0 && writable_only && (errno == EACCES || errno == EROFS)) return;
+  if (fd_ < 0 && errno == EWOULDBLOCK)
+    throw RunError("run folder " + run_dir + " is in use by process " +
+                   (holder ? std::to_string(holder) : "(pid unknown)") +
+                   " (it holds " + path_ +
+                   "); one process at a time may write a run folder");
+  if (fd_ < 0)
+    throw RunError(path_ +
+                   ": cannot lock the run folder: " + std::strerror(errno));
+  const long was = read_pid(fd_);
+  if (was && was != long(::getpid())) stale_pid_ = was;
+  const std::string text = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 ||
+      ::pwrite(fd_, text.data(), text.size(), 0) != ssize_t(text.size())) {
+    const std::string why = std::strerror(errno);
+    ::close(fd_);
+    throw RunError(path_ + ": cannot write: " + why);
+  }
+  // Checkpoint temporaries are their writer's alone; any found now belong
+  // to a writer that has died.
+  const std::string tmp = std::string(kCheckpointFile) + ".tmp";
+  std::error_code ec;
+  for (const auto &e : fs::directory_iterator(run_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.compare(0, tmp.size(), tmp) == 0) fs::remove(e.path(), ec);
+  }
+}
+
+RunLock::~RunLock() {
+  if (fd_ < 0) return;
+  // Removed while still held, so that no one takes a lock on a file that
+  // is no longer the folder's (take_lock checks).
+  ::unlink(path_.c_str());
+  ::close(fd_);
 }
 
 void write_status(const std::string &run_dir, const std::string &state,

@@ -6,6 +6,7 @@
 //   log.txt           every message of the run (instances.hpp, Log)
 //   status.toml       running | interrupted | finished | failed, and the step
 //   checkpoint.vmfer  the whole run (checkpoint.hpp)
+//   .lock             the pid of the process that owns the folder (RunLock)
 //
 // The CSV tables keep their rows in memory, so that a checkpoint holds them
 // and a resumed run rewrites each file as it was at the checkpoint, however
@@ -23,6 +24,32 @@
 namespace vmfer::host {
 
 inline constexpr const char *kStatusFile = "status.toml";
+inline constexpr const char *kLockFile = ".lock";
+
+/// Owns a run folder for as long as it lives: an exclusive flock on
+/// RUN_DIR/.lock, which holds the owner's pid. train, resume and render take
+/// it before they write anything, so that two processes never write one
+/// folder. The lock vanishes with its process (kill -9 included); a .lock
+/// left behind only holds a stale pid and is taken over. Taking the lock
+/// removes the checkpoint temporaries of earlier, dead writers.
+class RunLock {
+ public:
+  /// Throws RunError naming the holder's pid when another process owns the
+  /// folder, or when the lock file cannot be made, unless `writable_only`:
+  /// then a folder this process cannot write (EACCES, EROFS) is read
+  /// without a lock, as nothing here can change it.
+  explicit RunLock(const std::string &run_dir, bool writable_only = false);
+  ~RunLock();
+  RunLock(const RunLock &) = delete;
+  RunLock &operator=(const RunLock &) = delete;
+  /// The pid a stale .lock named when it was taken over (0: none).
+  long stale_pid() const { return stale_pid_; }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  long stale_pid_ = 0;
+};
 
 /// A CSV file whose rows are kept as text. A new column rewrites the file
 /// (atomically); other rows are appended.

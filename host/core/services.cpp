@@ -1,6 +1,9 @@
 // The host services of an instance (instances.hpp): metrics averaged per
 // logging interval, the run's log, and the vmfer_host_t that reports to them
 // for one part.
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -66,10 +69,22 @@ Log::~Log() {
 }
 
 void Log::open(const std::string &path) {
-  file_ = std::fopen(path.c_str(), "a");
-  if (!file_)
-    throw RunError(
-        path + ": cannot open the log for writing: " + std::strerror(errno));
+  // Appended to, never followed: a log.txt that is a link (to a file outside
+  // the run folder) is refused, like every other run file.
+  const int fd =
+      ::open(path.c_str(),
+             O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_CLOEXEC, 0644);
+  if (fd < 0 && errno == ELOOP)
+    throw RunError(path +
+                   ": is a symbolic link; the log of a run is a file of its "
+                   "own (move the link away)");
+  if (fd >= 0) file_ = ::fdopen(fd, "a");
+  if (!file_) {
+    const int err = errno;
+    if (fd >= 0) ::close(fd);
+    throw RunError(path +
+                   ": cannot open the log for writing: " + std::strerror(err));
+  }
   set_fault_log_fd(fileno(file_));
   for (const auto &line : pending_) std::fprintf(file_, "%s\n", line.c_str());
   pending_.clear();

@@ -3,7 +3,9 @@
 #include <webp/encode.h>
 #include <webp/mux.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 
@@ -70,13 +72,16 @@ uint64_t AnimationWriter::finish(int64_t end_ms, const std::string &path) {
   std::FILE *f = std::fopen(tmp.c_str(), "wb");
   const bool written =
       f && std::fwrite(data.bytes, 1, data.size, f) == data.size;
+  int err = errno;
   const bool closed = f && std::fclose(f) == 0;
+  if (written && !closed) err = errno;
   const uint64_t size = data.size;
   WebPDataClear(&data);
   std::error_code ec;
   if (!written || !closed) {
     std::filesystem::remove(tmp, ec);
-    throw RunError(path + ": cannot write the animation");
+    throw RunError(path +
+                   ": cannot write the animation: " + std::strerror(err));
   }
   std::filesystem::rename(tmp, path, ec);
   if (ec) {

@@ -1,6 +1,10 @@
 #include "render/render.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -12,6 +16,7 @@
 #include "core/errors.hpp"
 #include "core/instances.hpp"
 #include "core/loader.hpp"
+#include "core/run_files.hpp"
 #include "core/seeds.hpp"
 #include "render/animation.hpp"
 
@@ -25,6 +30,8 @@ namespace {
 constexpr double kHoldSeconds = 0.5;
 /// Browsers show frames of 10 ms or less for 100 ms; stay above that.
 constexpr double kMinFrameSeconds = 0.02;
+/// Most episodes one animation holds (--episodes).
+constexpr unsigned kMaxEpisodes = 1000;
 
 std::string bounded(const char *s) {
   return s ? std::string(s, strnlen(s, 4 * VMFER_ERROR_BUFFER_SIZE)) : "";
@@ -62,6 +69,24 @@ const vmfer_env_render_t &render_extension(const EnvHandle &env) {
   return *ext;
 }
 
+/// Throws ConfigError, with the system's reason, unless the folder that
+/// is to hold `out` exists and can be written: checked before any episode
+/// runs, not after all of them.
+void check_output_folder(const std::string &out) {
+  const fs::path parent = fs::path(out).parent_path();
+  const std::string folder = parent.empty() ? "." : parent.string();
+  struct stat st {};
+  if (::stat(folder.c_str(), &st) != 0)
+    throw ConfigError("--out " + out + ": cannot write into " + folder + ": " +
+                      std::strerror(errno));
+  if (!S_ISDIR(st.st_mode))
+    throw ConfigError("--out " + out + ": cannot write into " + folder +
+                      ": it is not a folder");
+  if (::access(folder.c_str(), W_OK) != 0)
+    throw ConfigError("--out " + out + ": cannot write into " + folder + ": " +
+                      std::strerror(errno));
+}
+
 /// The file `vmfer render` writes, once the options are checked. Throws
 /// ConfigError.
 std::string checked_output(const RenderOptions &opt) {
@@ -75,6 +100,11 @@ std::string checked_output(const RenderOptions &opt) {
                       ": not found; RUN_DIR is a folder written by `vmfer "
                       "train`");
   if (opt.episodes < 1) throw ConfigError("--episodes must be at least 1");
+  if (opt.episodes > kMaxEpisodes)
+    throw ConfigError("--episodes " + std::to_string(opt.episodes) +
+                      ": give at most " + std::to_string(kMaxEpisodes) +
+                      " episodes (the whole animation is held in memory "
+                      "until it is written)");
   if (!(opt.fps >= 1 && opt.fps <= 50))
     throw ConfigError("--fps " + fmt("%g", opt.fps) +
                       ": give 1 to 50 frames per second");
@@ -87,6 +117,7 @@ std::string checked_output(const RenderOptions &opt) {
                       ": vmfer render writes an animated WebP; name the "
                       "file *" +
                       kRenderExtension);
+  check_output_folder(out);
   return out;
 }
 
@@ -198,6 +229,8 @@ uint32_t render_stride(double step_seconds, double fps) {
 
 int render_command(const RenderOptions &opt) {
   const std::string out = checked_output(opt);
+  // No run writes the folder meanwhile (a read-only one is only read).
+  const RunLock lock(opt.run_dir, true);
   const Document doc =
       load_document((fs::path(opt.run_dir) / "config.toml").string(), {});
   PluginSet plugins;

@@ -160,10 +160,18 @@ std::string checkpoint_path(const std::string &dir) {
   return (fs::path(dir) / kCheckpointFile).string();
 }
 
+/// Whether dir holds anything but a lock file.
+bool used_folder(const std::string &dir) {
+  std::error_code ec;
+  for (const auto &e : fs::directory_iterator(dir, ec))
+    if (e.path().filename() != kLockFile) return true;
+  return false;
+}
+
 /// An existing non-empty folder is never written into.
 void refuse_used_folder(const std::string &dir) {
   std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_empty(dir, ec))
+  if (fs::exists(dir, ec) && used_folder(dir))
     throw ConfigError(
         "run folder " + dir +
         " already exists and is not empty; choose another "
@@ -190,6 +198,14 @@ class Trainer {
     for (const auto &r : refusals)
       run_.log.write_file(VMFER_LOG_WARNING, "refused " + r);
   }
+  /// Says that the folder's lock named a process that had ended.
+  void note_lock(const RunLock &lock) {
+    if (lock.stale_pid())
+      run_.log.write(VMFER_LOG_WARNING, "",
+                     "took over the stale lock of process " +
+                         std::to_string(lock.stale_pid()) + " (" + dir_ + "/" +
+                         kLockFile + "), which has ended");
+  }
 
  private:
   void make_stages();
@@ -201,6 +217,7 @@ class Trainer {
   void status(const std::string &state, uint64_t step,
               const std::string &message = "");
 
+  std::optional<RunLock> lock_;  // a new run's, held until the last
   Run run_;
   std::string dir_;
   std::unique_ptr<Collector> collect_;
@@ -243,6 +260,10 @@ int Trainer::start() {
   fs::create_directories(dir_, ec);
   if (ec)
     throw RunError(dir_ + ": cannot create the run folder: " + ec.message());
+  // Owned from here on; filled by another process meanwhile, it is left.
+  lock_.emplace(dir_);
+  refuse_used_folder(dir_);
+  note_lock(*lock_);
   {
     std::ofstream f(fs::path(dir_) / "config.toml");
     f << config_text(run_.cfg);
@@ -465,6 +486,8 @@ void check_resumable(const std::string &run_dir, const PluginSet &plugins) {
 
 int resume(const Config &config, const std::string &run_dir,
            const std::vector<std::string> &refusals, const PluginSet *plugins) {
+  // Owned before the checkpoint is read, until the run has ended.
+  const RunLock lock(run_dir);
   const CheckpointReader ck(checkpoint_path(run_dir));
   const toml::table was = parse_section(ck, "config");
   const toml::table now = config.to_toml();
@@ -488,7 +511,7 @@ int resume(const Config &config, const std::string &run_dir,
                       diff);
   // A plugin that crashes while it is created is named in log.txt too.
   const int log_fd = ::open((fs::path(run_dir) / "log.txt").c_str(),
-                            O_WRONLY | O_APPEND | O_CLOEXEC);
+                            O_WRONLY | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
   set_fault_log_fd(log_fd);
   struct CloseLog {
     int fd;
@@ -501,6 +524,7 @@ int resume(const Config &config, const std::string &run_dir,
   if (!InterruptScope::held()) signals.emplace();
   Trainer t(config, run_dir);
   t.note_refusals(refusals);
+  t.note_lock(lock);
   try {
     return t.resume(ck);
   } catch (const ConfigError &) {

@@ -191,6 +191,11 @@ TEST_CASE("broken plugin libraries are refused with file and reason",
                                     "plugin 'broken-bad-offers': offers[0] = "
                                     "'vmfer.env.render' is not an id"));
   CHECK_THAT(r.err,
+             Catch::Contains("broken-bad-version.so: env descriptor 0: plugin "
+                             "'broken-bad-version': version '1.2' is not of "
+                             "the form MAJOR.MINOR.PATCH"));
+  CHECK_THAT(r.out, !Catch::Contains("broken-bad-version"));
+  CHECK_THAT(r.err,
              Catch::Contains(
                  "duplicate-pendulum.so: env 'pendulum' is also offered by") &&
                  Catch::Contains("vmfer-pendulum.so"));
@@ -519,6 +524,11 @@ TEST_CASE("vmfer check runs the contract suite and survives a crashing plugin",
       cli("check " + sh(kTestPlugins + "/broken-major.so"), false);
   CHECK(refused.code == 1);
   CHECK_THAT(refused.out, Catch::Contains("incompatible ABI major version"));
+  const Result version =
+      cli("check " + sh(kTestPlugins + "/broken-bad-version.so"), false);
+  CHECK(version.code == 1);
+  CHECK_THAT(version.out, Catch::Contains("version '1.2' is not of the form "
+                                          "MAJOR.MINOR.PATCH"));
 }
 
 TEST_CASE(
@@ -863,6 +873,19 @@ TEST_CASE("messages say what is wrong", "[cli][messages]") {
   CHECK_THAT(err("--set env.plugin=td3"),
              Catch::Contains("'td3' is an algorithm plugin, not an env"));
   CHECK_FALSE(fs::exists(tmp / "run"));
+}
+
+TEST_CASE("sweep --jobs 0 is refused, and --help gives the default",
+          "[cli][messages]") {
+  TempDir tmp;
+  const std::string file = write(tmp, "s.sweep.toml", "");
+  const Result r = cli("sweep " + sh(file) + " --jobs 0 --dry-run", false);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.err, Catch::Contains("--jobs") &&
+                        Catch::Contains("give at least 1 run at a time"));
+  const Result help = cli("sweep --help", false);
+  CHECK_THAT(help.out, Catch::Contains("at least 1 (default: the number of "
+                                       "cores"));
 }
 
 TEST_CASE("an unknown command is named with the closest one",

@@ -5,7 +5,7 @@ set(out "${PROJECT_BINARY_DIR}/tests/test-plugins")
 set(test_plugins)
 foreach(flaw NO_ENTRY MAJOR MINOR NULL_FACTORY_FN INIT BAD_ID CREATE NULL_STEP NAN_OBS CRASH
              CRASH_INIT CRASH_FACTORY CRASH_AFTER_OTHERS HANG_INIT HANG_STEP SHARED_STATE
-             BAD_OFFERS)
+             BAD_OFFERS BAD_VERSION)
   string(TOLOWER "${flaw}" lower)
   string(REPLACE "_" "-" name "broken-${lower}")
   add_library(${name} MODULE broken.c)

@@ -115,7 +115,11 @@ static const vmfer_plugin_desc_t g_desc = {
     ENV_ID,
 #endif
     "Broken test environment",
+#ifdef BROKEN_BAD_VERSION
+    "1.2", /* not MAJOR.MINOR.PATCH */
+#else
     "0.0.1",
+#endif
     "A test double for the host's refusal tests.",
     NULL,
     0,

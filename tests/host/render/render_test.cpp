@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <sstream>
 #include <string>
@@ -209,6 +210,32 @@ TEST_CASE("vmfer render refuses a run it cannot record", "[cli][render]") {
     const Result none = cli("render " + sh(dir) + " --episodes 0");
     CHECK(none.code == 2);
     CHECK_THAT(none.err, Catch::Contains("at least 1"));
+    // Unbounded, it would run for ever: the time limit ends it.
+    const Result many = run("timeout 60 env -u VMFER_PLUGIN_PATH " + sh(kExe) +
+                            " render " + sh(dir) + " --episodes 4000000000");
+    CHECK(many.code == 2);
+    CHECK_THAT(many.err, Catch::Contains("--episodes 4000000000: give at "
+                                         "most 1000 episodes"));
+    // A missing output folder is found before any episode runs.
+    const std::string lost = tmp / "missing/hop.webp";
+    const Result nowhere = cli("render " + sh(dir) + " --out " + sh(lost));
+    CHECK(nowhere.code == 2);
+    CHECK_THAT(nowhere.err,
+               Catch::Contains("cannot write into " + (tmp / "missing") +
+                               ": No such file or directory"));
+    CHECK_THAT(nowhere.out, !Catch::Contains("episode 1/1"));
+  }
+  SECTION("a corrupted checkpoint cannot be rendered") {
+    const std::string dir = train(tmp, "hopper");
+    const std::string ck = dir + "/checkpoint.vmfer";
+    std::string bytes = vmfer::test::slurp(ck);
+    bytes[bytes.size() / 2] ^= 0x40;
+    std::ofstream(ck, std::ios::binary | std::ios::trunc) << bytes;
+    const Result r = cli("render " + sh(dir));
+    CHECK(r.code == 2);
+    CHECK_THAT(r.err, Catch::Contains("corrupted (checksum mismatch); it "
+                                      "cannot be rendered"));
+    CHECK_FALSE(fs::exists(dir + "/render.webp"));
   }
 }
 

@@ -6,6 +6,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -410,6 +411,31 @@ TEST_CASE("damaged, foreign and mismatched checkpoints are refused",
   }
 }
 
+TEST_CASE("a checkpoint that is not a regular file is named for what it is",
+          "[checkpoint]") {
+  Fixture f;
+  const auto resume = [&] {
+    const Result r = cli("train --resume " + sh(f.dir));
+    INFO(r.err);
+    CHECK(r.code == 2);
+    CHECK(r.err.find("no checkpoint") == std::string::npos);
+    return r.err;
+  };
+  fs::remove(f.ckpt());
+  fs::create_directory(f.ckpt());
+  CHECK_THAT(resume(), Catch::Contains("checkpoint.vmfer: a folder, not a "
+                                       "checkpoint file"));
+  fs::remove(f.ckpt());
+  REQUIRE(::mkfifo(f.ckpt().c_str(), 0644) == 0);
+  CHECK_THAT(resume(), Catch::Contains("checkpoint.vmfer: a FIFO (named "
+                                       "pipe), not a checkpoint file"));
+  fs::remove(f.ckpt());
+  fs::create_symlink("/dev/zero", f.ckpt());
+  CHECK_THAT(resume(),
+             Catch::Contains("checkpoint.vmfer: a symbolic link to /dev/zero, "
+                             "a device, not a checkpoint file"));
+}
+
 TEST_CASE("a second interrupt ends the process at once", "[checkpoint]") {
   TempDir tmp;
   const std::string dir = tmp / "run";
@@ -486,4 +512,154 @@ TEST_CASE("the run folder is made only once every plugin instance exists",
       cli("train --out " + sh(dir) + " --set algorithm.hidden=abc");
   CHECK(r.code == 2);
   CHECK_FALSE(fs::exists(dir));
+}
+
+namespace {
+
+/// The pid a run folder's .lock holds (0: no lock file).
+long lock_pid(const std::string &dir) {
+  const std::string s = slurp(dir + "/.lock");
+  return s.empty() ? 0 : std::atol(s.c_str());
+}
+
+/// A pendulum run stopped by SIGINT once it has written a checkpoint.
+void interrupted_run(const std::string &dir) {
+  auto s = kSmallPendulum;
+  s.insert(s.end(), {"run.steps=10000000", "run.checkpoint_every=500",
+                     "run.progress=off"});
+  const pid_t pid = spawn(train_args(s, dir));
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(dir + "/checkpoint.vmfer") &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGINT);
+  REQUIRE(wait_exit(pid) == 130);
+  REQUIRE(state_of(dir) == "interrupted");
+}
+
+/// The first column of a CSV file, header aside.
+std::vector<uint64_t> steps_in(const std::string &path) {
+  std::ifstream f(path);
+  std::vector<uint64_t> steps;
+  std::string line;
+  std::getline(f, line);
+  while (std::getline(f, line)) steps.push_back(std::stoull(line));
+  return steps;
+}
+
+}  // namespace
+
+TEST_CASE("a run folder is written by one process at a time", "[checkpoint]") {
+  // Two `--resume` of one folder at once both trained: one failed replacing
+  // the checkpoint, the other finished with every step in eval.csv twice.
+  TempDir tmp;
+  const std::string dir = tmp / "run";
+  interrupted_run(dir);
+  CHECK_FALSE(fs::exists(dir + "/.lock"));  // let go when the run ended
+  const pid_t first = spawn({"train", "--resume", dir});
+  struct Reap {  // a failed REQUIRE leaves no process behind
+    pid_t pid;
+    bool waited = false;
+    ~Reap() {
+      if (!waited) {
+        kill(pid, SIGKILL);
+        wait_exit(pid);
+      }
+    }
+  } reap{first};
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (lock_pid(dir) != first && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  REQUIRE(lock_pid(dir) == first);
+  const std::string holder = "in use by process " + std::to_string(first);
+  const Result second = cli("train --resume " + sh(dir));
+  CHECK(second.code == 1);
+  CHECK_THAT(second.err, Catch::Contains(holder));
+  const Result render =
+      cli("render " + sh(dir) + " --out " + sh(tmp / "r.webp"));
+  CHECK(render.code == 1);
+  CHECK_THAT(render.err, Catch::Contains(holder));
+  CHECK_FALSE(fs::exists(tmp / "r.webp"));
+  // The first goes on alone and ends as any interrupted run (once it has
+  // begun training: an interrupt before ends the process at once).
+  while (slurp(dir + "/log.txt").find("resumed") == std::string::npos &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(first, SIGINT);
+  reap.waited = true;
+  CHECK(wait_exit(first) == 130);
+  CHECK(state_of(dir) == "interrupted");
+  CHECK_FALSE(fs::exists(dir + "/.lock"));
+  for (const char *file : {"/eval.csv", "/train.csv"}) {
+    INFO(file);
+    const std::vector<uint64_t> steps = steps_in(dir + file);
+    CHECK(std::adjacent_find(steps.begin(), steps.end(),
+                             std::greater_equal<uint64_t>()) == steps.end());
+  }
+}
+
+TEST_CASE("the lock of a process that has ended is taken over",
+          "[checkpoint]") {
+  TempDir tmp;
+  const std::string dir = tmp / "run";
+  auto s = kSmallPendulum;
+  s.insert(s.end(), {"run.steps=600", "run.progress=off"});
+  REQUIRE(cli(train_cmd(s, dir)).code == 0);
+  // A process killed while it owned the folder leaves its pid behind, and a
+  // dead writer's checkpoint temporary.
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  wait_exit(dead);
+  std::ofstream(dir + "/.lock") << dead << "\n";
+  const std::string leftover =
+      dir + "/checkpoint.vmfer.tmp." + std::to_string(dead) + ".0";
+  std::ofstream(leftover) << "half a checkpoint";
+  const Result r = cli("train --resume " + sh(dir));
+  INFO(r.err);
+  CHECK(r.code == 0);
+  CHECK_THAT(r.err, Catch::Contains("took over the stale lock of process " +
+                                    std::to_string(dead)));
+  CHECK_THAT(r.err, Catch::Contains("already finished"));
+  CHECK_FALSE(fs::exists(dir + "/.lock"));
+  CHECK_FALSE(fs::exists(leftover));
+}
+
+TEST_CASE("a log.txt that is a link is not followed on resume",
+          "[checkpoint]") {
+  // Resume appended to whatever log.txt pointed at, outside the run folder.
+  TempDir tmp;
+  const std::string dir = tmp / "run";
+  interrupted_run(dir);
+  const std::string outside = tmp / "outside.txt";
+  std::ofstream(outside) << "not the run's\n";
+  fs::remove(dir + "/log.txt");
+  fs::create_symlink(outside, dir + "/log.txt");
+  const Result r = cli("train --resume " + sh(dir));
+  INFO(r.err);
+  CHECK(r.code == 1);
+  CHECK_THAT(r.err, Catch::Contains("log.txt: is a symbolic link"));
+  CHECK(slurp(outside) == "not the run's\n");
+}
+
+TEST_CASE("a plugin that calls exit() mid-run ends it as a failure",
+          "[checkpoint]") {
+  // quitter-env calls exit(0) at its 50th step: the process ended with 0,
+  // nothing on stderr or in log.txt, status.toml still "running".
+  TempDir tmp;
+  const std::string dir = tmp / "run", config = tmp / "c.toml";
+  std::ofstream(config) << "plugin_paths = [\"" VMFER_TEST_PLUGIN_DIR "\"]\n"
+                        << "[run]\nsteps = 300\nwarmup_steps = 100\n"
+                           "eval_episodes = 0\nprogress = \"off\"\n"
+                           "[env]\nplugin = \"quitter-env\"\nexit_at = 50\n"
+                           "[algorithm]\nplugin = \"td3\"\n";
+  const Result r = cli("train " + sh(config) + " --out " + sh(dir));
+  INFO(r.err);
+  CHECK(r.code == 1);
+  const std::string where = "exit() in env 'quitter-env'";
+  CHECK_THAT(r.err, Catch::Contains(where) && Catch::Contains("call step"));
+  const std::string log = slurp(dir + "/log.txt");
+  CHECK_THAT(log, Catch::Contains(where) && Catch::Contains("call step"));
+  CHECK(state_of(dir) != "finished");
 }
