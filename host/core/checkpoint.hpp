@@ -15,8 +15,8 @@
 // per plugin instance: "env", "eval_env", "algorithm", "critic_sampler",
 // "actor_sampler" (when the actor has its own sampler).
 //
-// Writing is atomic: the file is written as checkpoint.vmfer.tmp in the run
-// folder, flushed and fsync'ed, renamed over the previous checkpoint, and
+// Writing is atomic: the file is written as checkpoint.vmfer.tmp.PID.N in the
+// run folder, flushed and fsync'ed, renamed over the previous checkpoint, and
 // the folder is fsync'ed. A reader checks the whole body's checksum before
 // it restores anything.
 #pragma once
@@ -91,7 +91,7 @@ class StateIn {
   std::string what_;
 };
 
-/// Streams sections into RUN_DIR/checkpoint.vmfer.tmp; commit() makes it
+/// Streams sections into RUN_DIR/checkpoint.vmfer.tmp.PID.N; commit() makes it
 /// the run's checkpoint. Destroying an uncommitted writer removes the
 /// temporary file and leaves the previous checkpoint as it was.
 class CheckpointWriter {
