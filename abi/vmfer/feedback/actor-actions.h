@@ -8,8 +8,8 @@
  * a_i, so that whoever reads the gradients knows where they apply: a tool
  * can check them against differences of the critics' values
  * (vmfer/ext/algorithm-critic-values.h, as `vmfer check` does), a sampler
- * can relate them to the stored actions. A producer that offers it also offers the
- * action gradients, and delivers both in the same update().
+ * can relate them to the stored actions. A producer that offers it also
+ * offers the action gradients, and delivers both in the same update().
  */
 #ifndef VMFER_FEEDBACK_ACTOR_ACTIONS_H
 #define VMFER_FEEDBACK_ACTOR_ACTIONS_H
