@@ -11,28 +11,7 @@
 
 namespace vmfer::host {
 
-const char *status_name(int32_t status) {
-  switch (status) {
-    case VMFER_OK:
-      return "VMFER_OK";
-    case VMFER_ERROR_INVALID_ARGUMENT:
-      return "VMFER_ERROR_INVALID_ARGUMENT";
-    case VMFER_ERROR_INVALID_STATE:
-      return "VMFER_ERROR_INVALID_STATE";
-    case VMFER_ERROR_NOT_FINITE:
-      return "VMFER_ERROR_NOT_FINITE";
-    case VMFER_ERROR_UNSUPPORTED:
-      return "VMFER_ERROR_UNSUPPORTED";
-    case VMFER_ERROR_IO:
-      return "VMFER_ERROR_IO";
-    case VMFER_ERROR_OUT_OF_MEMORY:
-      return "VMFER_ERROR_OUT_OF_MEMORY";
-    case VMFER_ERROR_INTERNAL:
-      return "VMFER_ERROR_INTERNAL";
-    default:
-      return "unknown status";
-  }
-}
+const char *status_name(int32_t status) { return vmfer_status_name(status); }
 
 namespace {
 
