@@ -94,6 +94,9 @@ class PluginSet {
     std::vector<std::string> ids;
   };
 
+  /// The library files a path stands for, canonical, in loading order.
+  static std::vector<std::string> libraries_of(const std::string &path);
+
  private:
   void load_file(const std::string &path);
   /// The steps of load_file() once the library may load here, each
@@ -105,8 +108,6 @@ class PluginSet {
   std::string collect_plugins(const Library &lib,
                               std::vector<Plugin> &found) const;
   void accept_plugins(const std::vector<Plugin> &found);
-  /// The library files a path stands for, canonical, in loading order.
-  static std::vector<std::string> libraries_of(const std::string &path);
   /// Whether a library is probed before it loads here (outside the
   /// built-in folder, and probing on).
   bool needs_probe(const std::string &path) const;

@@ -57,22 +57,6 @@ std::vector<std::string> search_path(const std::vector<std::string> &paths) {
   return out;
 }
 
-/// The canonical library files a search path entry stands for.
-std::vector<std::string> libraries_of(const std::string &path) {
-  std::error_code ec;
-  std::vector<std::string> files;
-  if (fs::is_directory(path, ec)) {
-    for (const auto &e : fs::directory_iterator(path, ec))
-      if (e.path().extension() == ".so" && !fs::is_directory(e.path(), ec))
-        files.push_back(e.path().string());
-    std::sort(files.begin(), files.end());
-  } else if (fs::exists(path, ec)) {
-    files.push_back(path);
-  }
-  for (auto &f : files) f = fs::weakly_canonical(fs::absolute(f), ec).string();
-  return files;
-}
-
 pyb::list string_list(const char *const *ids, uint32_t count) {
   pyb::list out;
   for (uint32_t i = 0; i < count; ++i) out.append(ids[i]);
@@ -264,7 +248,7 @@ std::vector<const host::Plugin *> visible_plugins(
   // offer of an id winning, as the program sees them.
   std::set<std::string> files;
   for (const auto &p : search)
-    for (const auto &f : libraries_of(p)) files.insert(f);
+    for (const auto &f : host::PluginSet::libraries_of(p)) files.insert(f);
   std::vector<const host::Plugin *> out;
   std::set<std::string> ids;
   for (const host::Plugin &p : set.plugins())
